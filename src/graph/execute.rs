@@ -26,7 +26,8 @@
 //!
 //! **Recognition.** When the DMP has run its course and the robot has come to rest (or has
 //! stalled), the node reached is the edge's head if the measured pose is within the node
-//! tolerance of the head's pose (the graph's own transition, with the head's κ history);
+//! tolerance of the head's pose (the graph's own transition, with the head's κ history), or
+//! if the head is a target and the plant's goal signal is on;
 //! otherwise the node whose κ-history state matches the measured pose and the history of the
 //! node the edge started from ([`TaskGraph::find_node`], Simonič 2024, Eq. 10). It may thus
 //! be the edge's head (expected), another node (unexpected: a gate was closed, the robot slid
@@ -354,12 +355,17 @@ pub fn execute_edge(
     let lever = graph.config().lever_m;
     // Arrived where the edge leads: the head node, whose history the graph gives. Anywhere
     // else: the node that matches the pose and the history passed (Eq. 10).
-    let reached =
-        if pose_distance_m(&run.final_pose, &head.state.pose, lever) <= config.node_tolerance_m {
-            Some(to)
-        } else {
-            recognise_node(graph, from, &run.final_pose, config.node_tolerance_m)
-        };
+    // A target is also reached wherever the plant's goal signal is on: discovery stops a pass
+    // that reaches the goal where the signal rose (the door open beyond its goal angle), and
+    // the replay may swing the leaf further before it settles.
+    let at_target = run.goal_signal && head.is_target();
+    let reached = if at_target
+        || pose_distance_m(&run.final_pose, &head.state.pose, lever) <= config.node_tolerance_m
+    {
+        Some(to)
+    } else {
+        recognise_node(graph, from, &run.final_pose, config.node_tolerance_m)
+    };
     Ok(EdgeRun {
         edge,
         expected: to,

@@ -16,13 +16,12 @@ use serde::Serialize;
 
 use contex::graph::{
     place_graph, ExecuteConfig, FlatGridConfig, FlatGridEnv, TaskGraph, TransitionCounts, WorldEnv,
-    WorldHash,
+    WorldHash, WorldOracle,
 };
 use contex::learn::{
     bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many, Band, BandConfig,
-    ConvergenceSummary, CostKind, GraphEnv, LearningCurve, ModelOracle, NodeId, OptimalCost,
-    PlotConfig, PlotSeries, QLambdaConfig, ReferenceLine, Reward, Runs, RunsConfig, Walk,
-    WalkConfig,
+    ConvergenceSummary, CostKind, GraphEnv, LearningCurve, NodeId, OptimalCost, PlotConfig,
+    PlotSeries, QLambdaConfig, ReferenceLine, Reward, Runs, RunsConfig, Walk, WalkConfig,
 };
 use contex::world::schema::WorldDef;
 use contex::world::{load_world, resolve_world, world_to_ron, Sim};
@@ -149,6 +148,11 @@ pub struct LearnOutcome {
     pub seed: u64,
     /// The optimal walk on the κ-history graph, in edges (`null` if the goal is unreachable).
     pub optimal_edges: Option<u32>,
+    /// World mode: the fewest edges on average of a policy sure to reach the goal, over the
+    /// outcome frequencies seen in the world during learning (all runs) and the recorded
+    /// transitions — the optimum "episodes to converge" is judged against
+    /// (`contex::graph::WorldOracle`); `null` if no policy is sure, or in graph mode.
+    pub optimal_expected_edges: Option<f64>,
     /// Episodes to converge: median and 70 % band over runs.
     pub convergence: Option<ConvergenceSummary>,
     /// Runs whose greedy policy, executed once more after learning (in the world where there
@@ -248,6 +252,74 @@ fn walk_report(
     }
 }
 
+/// The graph node of a world-mode state: a node, the lost state (`None`) or a state blocked
+/// at a node (`contex::graph::WorldEnv::blocked_state`, shown as that node).
+pub fn state_node(view: &contex::graph::LearnView, s: u32) -> Option<u32> {
+    let n = view.nodes.len() as u32;
+    let node = if s > n { s - n - 1 } else { s };
+    view.graph_node(NodeId(node)).map(|n| n.0)
+}
+
+/// `world` with every per-episode draw (`Chance(p)` in a gate) forced to `p` = 0 or 1, if
+/// it has any: the door locked in every episode, or unlocked in every episode. For reports
+/// only (the learner never sees which): "one policy whether it was locked or not" is checked
+/// by executing the learned policy in both.
+pub fn forced_chance(world: &WorldDef, value: bool) -> Option<WorldDef> {
+    use contex::world::schema::ConditionDef;
+    fn force(c: &mut ConditionDef, p: f64) -> bool {
+        match c {
+            ConditionDef::Chance(x) => {
+                *x = p;
+                true
+            }
+            ConditionDef::Ever(c) | ConditionDef::Not(c) => force(c, p),
+            ConditionDef::Any(cs) | ConditionDef::All(cs) => {
+                cs.iter_mut().fold(false, |acc, c| force(c, p) | acc)
+            }
+            _ => false,
+        }
+    }
+    let mut w = world.clone();
+    let p = if value { 1.0 } else { 0.0 };
+    let found = w
+        .gates
+        .iter_mut()
+        .fold(false, |acc, g| force(&mut g.open_when, p) | acc);
+    found.then_some(w)
+}
+
+/// Successes of each table's greedy policy executed once in `world` with its per-episode
+/// draws forced to "never" and to "always" ([`forced_chance`]); `None` for a world without
+/// draws.
+pub fn successes_by_draw(
+    graph: &TaskGraph,
+    world: &WorldDef,
+    tables: &[contex::learn::QTable],
+    seed: u64,
+) -> Result<Option<[u32; 2]>> {
+    let mut out = [0u32; 2];
+    for (i, value) in [false, true].into_iter().enumerate() {
+        let Some(w) = forced_chance(world, value) else {
+            return Ok(None);
+        };
+        for (r, table) in tables.iter().enumerate() {
+            let mut env = WorldEnv::new(
+                graph.clone(),
+                Sim::new(&w, sim_seed(seed, r as u32) ^ 2),
+                execute_config_for(&w),
+            );
+            let walk = greedy_walk(
+                &mut env,
+                table,
+                &WalkConfig::default(),
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )?;
+            out[i] += u32::from(walk.reached_goal());
+        }
+    }
+    Ok(Some(out))
+}
+
 /// Robot time summaries of a batch: all episodes per run, and up to convergence.
 fn robot_times(runs: &Runs) -> (Option<Band>, Option<Band>) {
     let band = BandConfig::default();
@@ -307,6 +379,7 @@ pub fn learn(
         episodes: plan.episodes,
         seed: plan.seed,
         optimal_edges,
+        optimal_expected_edges: None,
         convergence: None,
         final_successes: 0,
         robot_time_s: None,
@@ -316,7 +389,7 @@ pub fn learn(
         curve: None,
         tables: Vec::new(),
     };
-    let node_of = |s: u32| view.graph_node(contex::learn::NodeId(s)).map(|n| n.0);
+    let node_of = |s: u32| state_node(&view, s);
     let edge_of = |a: u32| {
         view.graph_edge(contex::learn::EdgeId(a))
             .map_or(u32::MAX, |e| e.0)
@@ -353,6 +426,8 @@ pub fn learn(
                         outcome.transitions.expected += c.expected;
                         outcome.transitions.unexpected += c.unexpected;
                         outcome.transitions.missed += c.missed;
+                        outcome.transitions.blocked += c.blocked;
+                        outcome.transitions.blocked += c.blocked;
                         walk
                     }
                     _ => replay(&mut penv.clone(), &actions, &mut walk_rng)?,
@@ -411,10 +486,9 @@ pub fn learn(
             }
             (Mode::World, Some(w)) => {
                 let exec = execute_config_for(w);
-                let mut oracle = ModelOracle {
-                    model: model.clone(),
-                    judge,
-                };
+                // Judged on the outcomes known so far: hidden state can send an edge elsewhere
+                // than the recorded graph says (see `WorldOracle`).
+                let mut oracle = WorldOracle::new();
                 let seed = plan.seed;
                 let (runs, mut envs) = run_many(
                     &learner,
@@ -430,12 +504,23 @@ pub fn learn(
                     &mut rng,
                 )?;
                 finish(&mut outcome, &runs, &band);
+                if let Some((first, rest)) = envs.split_first() {
+                    let mut all = first.outcome_model();
+                    for env in rest {
+                        for (s, a, n, c) in env.observed() {
+                            all.add_count(s, a, n, c);
+                        }
+                    }
+                    outcome.optimal_expected_edges =
+                        all.optimal_cost(contex::learn::StateId(view.start.0));
+                }
                 for (r, (run, env)) in runs.runs.iter().zip(envs.iter_mut()).enumerate() {
                     let c = env.counts();
                     outcome.transitions.executed += c.executed;
                     outcome.transitions.expected += c.expected;
                     outcome.transitions.unexpected += c.unexpected;
                     outcome.transitions.missed += c.missed;
+                    outcome.transitions.blocked += c.blocked;
                     let walk = greedy_walk(
                         env,
                         &run.table,
@@ -595,6 +680,12 @@ pub fn summary_text(o: &LearnOutcome) -> String {
         o.seed,
         o.optimal_edges.map_or("—".into(), |e| e.to_string())
     );
+    if let Some(e) = o.optimal_expected_edges {
+        let _ = writeln!(
+            s,
+            "  optimal policy over the outcomes seen in the world: {e:.2} edges on average"
+        );
+    }
     if o.algo != Algo::ShortestPath {
         let _ = writeln!(s, "  {}", fmt_conv(&o.convergence));
         let _ = writeln!(
@@ -618,8 +709,8 @@ pub fn summary_text(o: &LearnOutcome) -> String {
         let t = &o.transitions;
         let _ = writeln!(
             s,
-            "  transitions in the world: {} executed, {} as the graph says, {} unexpected, {} missed",
-            t.executed, t.expected, t.unexpected, t.missed
+            "  transitions in the world: {} executed, {} as the graph says, {} unexpected, {} missed ({} of the unexpected blocked: recognised as the node they started from)",
+            t.executed, t.expected, t.unexpected, t.missed, t.blocked
         );
     }
     let _ = writeln!(

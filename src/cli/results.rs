@@ -10,7 +10,7 @@ use clap::Args;
 use contex::learn::{Band, ConvergenceSummary};
 use contex::world::resolve_world;
 
-use super::learn::{learn, Algo, LearnOutcome, LearnPlan, Mode, RewardArg};
+use super::learn::{learn, successes_by_draw, Algo, LearnOutcome, LearnPlan, Mode, RewardArg};
 use super::output::print;
 use super::run::explore;
 
@@ -234,7 +234,17 @@ grid of the measured position, moves of one cell by the impedance controller, no
                         hier_time = o.robot_time_to_converge_s.map(|b| b.mean);
                         if o.transitions.executed > 0 {
                             let t = o.transitions;
-                            let _ = writeln!(s, "Q(λ) world mode: {} edges executed, {} as the graph says, {} unexpected, {} missed.\n", t.executed, t.expected, t.unexpected, t.missed);
+                            let _ = writeln!(s, "Q(λ) world mode: {} edges executed, {} as the graph says, {} unexpected, {} missed; {} of the unexpected were blocked (recognised as the node they started from).\n", t.executed, t.expected, t.unexpected, t.missed, t.blocked);
+                        }
+                        if let Some(e) = o.optimal_expected_edges {
+                            let _ = writeln!(s, "Optimal walk: {} edges on the discovered graph's recorded transitions; {e:.2} edges on average for the best policy over the outcomes executed in the world (what world-mode convergence is judged against).\n", o.optimal_edges.map_or("—".into(), |e| e.to_string()));
+                        }
+                    }
+                    if p.algo == Algo::QLambda && p.reward == RewardArg::InverseSteps {
+                        if let Some([never, always]) =
+                            successes_by_draw(&graph, &world, &o.tables, a.seed)?
+                        {
+                            let _ = writeln!(s, "Q(λ), {:?} mode: the {} learned policies executed with every per-episode draw forced (the door locked / unlocked in every episode): {never}/{n} and {always}/{n} reach the goal.\n", p.mode, o.runs, n = o.runs);
                         }
                     }
                     if p.algo == Algo::FlatQ {

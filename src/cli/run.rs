@@ -19,8 +19,8 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_config_for, learn, plot, summary_text, Algo, LearnOutcome, LearnPlan, Mode, RewardArg,
-    WalkReport,
+    execute_config_for, learn, plot, state_node, successes_by_draw, summary_text, Algo,
+    LearnOutcome, LearnPlan, Mode, RewardArg, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 
@@ -70,6 +70,11 @@ struct RunSummary {
     learning: LearnOutcome,
     /// The learned policy (run 0's table) executed once more in a fresh episode.
     execution: WalkReport,
+    /// Worlds with a per-episode draw (the door's lock): of the R learned policies, how many
+    /// reach the goal with the draw forced to "never" and to "always" (locked / unlocked in
+    /// every episode); `null` for a world without draws.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    successes_by_draw: Option<[u32; 2]>,
 }
 
 /// Explore `world` and return its task graph.
@@ -126,7 +131,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         nodes: walk
             .states()
             .iter()
-            .map(|s| view.graph_node(contex::learn::NodeId(s.0)).map(|n| n.0))
+            .map(|s| state_node(&view, s.0))
             .collect(),
         edges: walk
             .actions()
@@ -142,6 +147,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         robot_time_s: walk.cost.robot_time_s,
         end: format!("{:?}", walk.end),
     };
+    let successes_by_draw = successes_by_draw(&graph, &world, &outcome.tables, a.seed)?;
     let summary = RunSummary {
         world: world.name.clone(),
         discovery: Discovered {
@@ -154,6 +160,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         },
         learning: outcome,
         execution,
+        successes_by_draw,
     };
     let mut written = Vec::new();
     if let Some(dir) = &a.output {
@@ -208,6 +215,13 @@ pub fn run(a: RunArgs) -> Result<()> {
             e.length_m,
             e.robot_time_s
         );
+        if let Some([never, always]) = summary.successes_by_draw {
+            let n = summary.learning.runs;
+            let _ = writeln!(
+                s,
+                "learned policies executed with the per-episode draw forced off / on (e.g. the door locked / unlocked): {never}/{n} and {always}/{n} reach the goal"
+            );
+        }
         for p in &written {
             let _ = writeln!(s, "wrote {}", p.display());
         }

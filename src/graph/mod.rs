@@ -69,4 +69,4 @@ pub use ids::{EdgeId, NodeId};
 pub use node::{pose_distance_m, NodeState, SearchEntry, SearchStatus, SearchTable, TaskNode};
 pub use summary::{GraphSummary, GraphSummaryEdge, GraphSummaryNode};
 pub use task_graph::{GraphConfig, LearnView, Statistics, TaskGraph, WorldId, MAX_KAPPA};
-pub use world_env::{place_graph, TransitionCounts, WorldEnv, WorldEnvError};
+pub use world_env::{place_graph, TransitionCounts, WorldEnv, WorldEnvError, WorldOracle};

@@ -5,10 +5,14 @@
 //! Also here: [`place_graph`], the κ = 0 projection of a κ-history graph — the naive graph a
 //! shortest-path planner sees, which knows places and passages but not the hidden state.
 
+use std::collections::BTreeMap;
+
 use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
-use crate::learn::{self, ActionId, Environment, StateId, StepCost, Transition};
+use crate::learn::{
+    self, ActionId, Environment, Oracle, OutcomeModel, QTable, StateId, StepCost, Transition,
+};
 use crate::world::{Plant, PlantError};
 
 use super::error::GraphError;
@@ -28,6 +32,10 @@ pub struct TransitionCounts {
     pub unexpected: u64,
     /// Arrived at no node of the graph; the episode ends there.
     pub missed: u64,
+    /// Of `unexpected`: recognised as the node the edge started from (κ ≥ 1; the learner
+    /// goes on from the state blocked there, see [`WorldEnv::blocked_state`]).
+    #[serde(default)]
+    pub blocked: u64,
 }
 
 impl TransitionCounts {
@@ -75,8 +83,8 @@ pub enum WorldEnvError {
 
 /// The [`Environment`] in the world: states are the graph's nodes (κ-history states, in the
 /// dense order of [`TaskGraph::to_learn`]) plus one *lost* state (id = number of nodes, no
-/// actions) for a robot that arrived at no node; actions are outgoing edges (learn edge
-/// ids). A step executes the edge's CDMP through the impedance controller on the plant and
+/// actions) for a robot that arrived at no node and, for κ ≥ 1, a state *blocked at* each
+/// node (see [`WorldEnv::blocked_state`]); actions are outgoing edges (learn edge ids). A step executes the edge's CDMP through the impedance controller on the plant and
 /// recognises the node reached; the task is complete at a target node or when the plant's
 /// goal signal is on. Cost: one edge, the measured path length and the robot time.
 ///
@@ -90,6 +98,7 @@ pub struct WorldEnv<P> {
     config: ExecuteConfig,
     counts: TransitionCounts,
     last: Option<EdgeRun>,
+    observed: BTreeMap<(StateId, ActionId, StateId), u32>,
 }
 
 impl<P: Plant> WorldEnv<P> {
@@ -103,6 +112,7 @@ impl<P: Plant> WorldEnv<P> {
             config,
             counts: TransitionCounts::default(),
             last: None,
+            observed: BTreeMap::new(),
         }
     }
 
@@ -136,19 +146,70 @@ impl<P: Plant> WorldEnv<P> {
         self.last.as_ref()
     }
 
+    /// Every (state, action, state reached) executed so far, in order, with how often.
+    pub fn observed(&self) -> impl Iterator<Item = (StateId, ActionId, StateId, u32)> + '_ {
+        self.observed.iter().map(|(&(s, a, n), &c)| (s, a, n, c))
+    }
+
+    /// The outcome model of what this environment can do as far as it is known: every edge
+    /// of the graph with its recorded head (counted once), and every outcome executed in the
+    /// world, counted ([`OutcomeModel`]); goals are the graph's targets.
+    pub fn outcome_model(&self) -> OutcomeModel {
+        let goals: Vec<StateId> = self.view.targets.iter().map(|n| StateId(n.0)).collect();
+        let mut m = OutcomeModel::new(self.num_states(), &goals);
+        for (i, e) in self.view.edges.edges().iter().enumerate() {
+            m.add(StateId(e.from.0), ActionId(i as u32), StateId(e.to.0));
+        }
+        for (s, a, n, c) in self.observed() {
+            m.add_count(s, a, n, c);
+        }
+        m
+    }
+
     /// The id of the lost state.
     pub fn lost_state(&self) -> StateId {
         StateId(self.view.nodes.len() as u32)
     }
 
-    /// The graph node of a state (`None` for the lost state).
+    /// The id of the state *blocked at* `node` (κ ≥ 1): the robot took an edge from
+    /// `node`, did not leave, and was recognised as `node` again (a press against a locked
+    /// door), id = number of nodes + 1 + node's learn id. Its actions are `node`'s.
+    ///
+    /// In Eq. 10 the previous node of such a state is the node itself, a κ-history that
+    /// discovery records for no node but the start (whose history it pads with its own
+    /// pose). Yet it is exactly the bit of history that tells a locked door from an
+    /// unlocked one, so it gets a state of its own instead of being taken for `node` (the
+    /// same pose with another history: the learner would believe that trying again works)
+    /// or for no node (lost, the episode over).
+    pub fn blocked_state(&self, node: learn::NodeId) -> StateId {
+        StateId(self.view.nodes.len() as u32 + 1 + node.0)
+    }
+
+    /// Number of states: nodes, the lost state, and one blocked state per node.
+    fn num_states(&self) -> u32 {
+        2 * self.view.nodes.len() as u32 + 1
+    }
+
+    /// The graph node of a state (`None` for the lost state; the node itself for a state
+    /// blocked at a node).
     pub fn node_of(&self, state: StateId) -> Option<NodeId> {
-        self.view.graph_node(learn::NodeId(state.0))
+        self.view.graph_node(self.acting_node(state)?)
     }
 
     fn state_of(&self, node: Option<NodeId>) -> StateId {
         node.and_then(|n| self.view.learn_node(n))
             .map_or(self.lost_state(), |n| StateId(n.0))
+    }
+
+    /// The learner's node whose edges `state` takes (`None` for the lost state and ids
+    /// beyond the blocked states).
+    fn acting_node(&self, state: StateId) -> Option<learn::NodeId> {
+        let n = self.view.nodes.len() as u32;
+        match state.0 {
+            s if s < n => Some(learn::NodeId(s)),
+            s if s > n && s < self.num_states() => Some(learn::NodeId(s - n - 1)),
+            _ => None,
+        }
     }
 
     fn is_target(&self, node: Option<NodeId>) -> bool {
@@ -170,17 +231,23 @@ impl<P: Plant> Environment for WorldEnv<P> {
         if d > self.config.node_tolerance_m {
             return Err(WorldEnvError::NotAtStart { distance_m: d });
         }
-        Ok(self.state_of(Some(start)))
+        self.view
+            .learn_node(start)
+            .map(|n| StateId(n.0))
+            .ok_or(WorldEnvError::UnknownState(start.0))
     }
 
     fn actions(&self, state: StateId, out: &mut Vec<ActionId>) -> Result<(), WorldEnvError> {
         if state == self.lost_state() {
             return Ok(());
         }
-        if state.0 > self.lost_state().0 {
+        let Some(node) = self.acting_node(state) else {
+            return Err(WorldEnvError::UnknownState(state.0));
+        };
+        if self.graph.kappa() == 0 && state.0 >= self.lost_state().0 {
             return Err(WorldEnvError::UnknownState(state.0));
         }
-        let edges = self.view.edges.outgoing(learn::NodeId(state.0));
+        let edges = self.view.edges.outgoing(node);
         out.extend(edges.iter().map(|e| ActionId(e.0)));
         Ok(())
     }
@@ -200,7 +267,7 @@ impl<P: Plant> Environment for WorldEnv<P> {
             .edges
             .edge(learn::EdgeId(action.0))
             .ok_or(not_outgoing.clone())?;
-        if e.from.0 != state.0 {
+        if Some(e.from) != self.acting_node(state) {
             return Err(not_outgoing);
         }
         let id = self
@@ -210,15 +277,64 @@ impl<P: Plant> Environment for WorldEnv<P> {
         let run = execute_edge(&mut self.plant, &self.graph, id, &self.config)?;
         self.counts.count(run.outcome());
         self.last = Some(run);
+        let mut next = self.state_of(run.reached);
+        // Recognised as the very node the edge started from, not where it leads: blocked.
+        // (An edge that ends at no node — the recorded path left behind a closed gate — is
+        // missed and ends the episode in the lost state.)
+        let tail = self.graph.endpoints(id).map(|(a, _)| a);
+        if self.graph.kappa() > 0 && run.reached != Some(run.expected) && run.reached == tail {
+            next = self.blocked_state(e.from);
+            self.counts.blocked += 1;
+        }
+        *self.observed.entry((state, action, next)).or_insert(0) += 1;
         Ok(Transition {
-            next: self.state_of(run.reached),
+            next,
             cost: StepCost::edge(run.length_m, run.robot_time_s),
             goal_reached: run.goal_signal || self.is_target(run.reached),
         })
     }
 
     fn num_states_hint(&self) -> usize {
-        self.view.nodes.len() + 1
+        self.num_states() as usize
+    }
+}
+
+/// The oracle of "episodes to converge" in the world: the greedy policy is optimal when it
+/// is sure to reach the goal and needs as few edges on average as the best policy, over the
+/// outcome frequencies known so far — the graph's recorded transitions and every transition
+/// executed in the world up to this episode ([`OutcomeModel`]). It moves no robot. On a
+/// world without hidden state, whose transitions all arrive where the graph says, this is
+/// the graph's shortest walk; where a gate or a lock drawn per episode sends an edge
+/// elsewhere, it is the walk that works in every case (the door: lift the handle first, or
+/// press and lift where the press failed, whichever is shorter on average).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorldOracle {
+    /// Stop the judged policy at tied greedy values (an untrained table is no policy).
+    /// Default `true`, as [`learn::WalkConfig`].
+    pub stop_at_ties: bool,
+}
+
+impl WorldOracle {
+    /// The oracle with ties stopping the policy.
+    pub fn new() -> WorldOracle {
+        WorldOracle { stop_at_ties: true }
+    }
+}
+
+impl<P: Plant> Oracle<WorldEnv<P>> for WorldOracle {
+    fn is_optimal(
+        &mut self,
+        env: &mut WorldEnv<P>,
+        table: &QTable,
+        _rng: &mut dyn RngCore,
+    ) -> Result<Option<bool>, WorldEnvError> {
+        let model = env.outcome_model();
+        let start = StateId(env.view.start.0);
+        Ok(Some(model.greedy_is_optimal(
+            table,
+            start,
+            self.stop_at_ties,
+        )))
     }
 }
 

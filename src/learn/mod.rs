@@ -44,6 +44,7 @@ mod error;
 mod graph;
 mod output;
 mod qlambda;
+mod robust;
 mod table;
 mod task;
 mod walk;
@@ -61,6 +62,7 @@ pub use qlambda::{
     EpisodeEnd, EpisodeRecord, EpsilonGreedy, ExploreDecay, QLambda, QLambdaConfig, Reward,
     TraceKind,
 };
+pub use robust::OutcomeModel;
 pub use table::QTable;
 pub use task::{GoalIndex, GoalSequence, TaskError};
 pub use walk::{

@@ -171,6 +171,26 @@ impl QTable {
     }
 }
 
+#[cfg(test)]
+impl QTable {
+    /// A row for `state` with these actions and values (unit tests of other modules).
+    pub(crate) fn set_row(&mut self, state: StateId, row: &[(ActionId, f64)]) {
+        let start = self.actions.len() as u32;
+        if self.rows.len() <= state.index() {
+            self.rows.resize(state.index() + 1, None);
+        }
+        if self.rows[state.index()].is_none() {
+            self.known += 1;
+        }
+        self.rows[state.index()] = Some(Row {
+            start,
+            len: row.len() as u32,
+        });
+        self.actions.extend(row.iter().map(|r| r.0));
+        self.values.extend(row.iter().map(|r| r.1));
+    }
+}
+
 /// Index of the first maximum of `v`, `None` if empty.
 pub(crate) fn first_argmax(v: &[f64]) -> Option<usize> {
     let mut best: Option<usize> = None;

@@ -1,15 +1,18 @@
 //! Edge execution through the controller: every edge of the discovered built-in maze graph,
-//! replayed as a CDMP set-point of the compliant impedance law, ends at the edge's head.
+//! replayed as a CDMP set-point of the compliant impedance law, ends at the edge's head; the
+//! door opens by replay, and a press against its lock leads to the state blocked at the start.
 
 use contex::control::{CsfConfig, FollowSpace};
 use contex::dmp::DmpConfig;
 use contex::graph::{
-    execute_edge, Discoverer, DiscoveryConfig, ExecuteConfig, TaskGraph, TransitionOutcome,
-    WorldHash, WorldId,
+    csf_config_for_world, execute_edge, Discoverer, DiscoveryConfig, ExecuteConfig, TaskGraph,
+    TransitionOutcome, WorldEnv, WorldHash, WorldId,
 };
-use contex::learn::{bfs_path, EdgeId as LearnEdgeId};
-use contex::world::schema::{MechanismDef, WorldDef};
+use contex::learn::{bfs_path, ActionId, EdgeId as LearnEdgeId, Environment};
+use contex::world::schema::{ConditionDef, MechanismDef, WorldDef};
 use contex::world::{resolve_world, Plant, Sim};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 fn csf_for(world: &WorldDef) -> CsfConfig {
     let mut cfg = CsfConfig::default();
@@ -83,4 +86,117 @@ fn every_edge_of_the_discovered_maze_ends_at_its_head() {
         assert_eq!(checked, graph.edge_count());
         assert!(checked >= 18);
     }
+}
+
+/// The built-in door with its per-episode lock draw forced: always locked or always unlocked.
+fn door(unlocked: bool) -> WorldDef {
+    let (mut def, _) = resolve_world("door").unwrap();
+    fn force(c: &mut ConditionDef, p: f64) {
+        match c {
+            ConditionDef::Chance(x) => *x = p,
+            ConditionDef::Any(cs) => cs.iter_mut().for_each(|c| force(c, p)),
+            _ => {}
+        }
+    }
+    for g in &mut def.gates {
+        force(&mut g.open_when, if unlocked { 1.0 } else { 0.0 });
+    }
+    def
+}
+
+fn door_graph() -> (WorldDef, TaskGraph) {
+    let (world, _) = resolve_world("door").unwrap();
+    let d = Discoverer::new(DiscoveryConfig::for_world(&world))
+        .unwrap()
+        .run(&mut Sim::new(&world, 0))
+        .unwrap();
+    let id = WorldId {
+        name: world.name.clone(),
+        hash: WorldHash::of_ron_text(""),
+    };
+    let g = d
+        .to_task_graph(id, &DmpConfig::with_basis(30), false)
+        .unwrap();
+    (world, g)
+}
+
+/// Regression: the door's pull edge did not open the leaf when replayed after a replayed
+/// press (the latch released at the very angle the 7 N probe holds the handle at, so the
+/// spring closed it again before the leaf cleared it). Press, then pull, by CDMP replay.
+#[test]
+fn door_press_then_pull_by_replay_opens_the_unlocked_door() {
+    let (world, graph) = door_graph();
+    let exec = ExecuteConfig::from_csf(
+        &csf_config_for_world(&world),
+        world.explore.node_tolerance_m,
+    );
+    let view = graph.to_learn();
+    let target = view.targets[0];
+    let path = bfs_path(&view.edges, view.start, target).unwrap().unwrap();
+    assert_eq!(path.edges.len(), 2, "press and pull");
+    let mut sim = Sim::new(&door(true), 5);
+    sim.reset().unwrap();
+    let mut last = None;
+    for &hop in &path.edges {
+        let run = execute_edge(&mut sim, &graph, view.graph_edge(hop).unwrap(), &exec).unwrap();
+        assert_eq!(run.outcome(), TransitionOutcome::Expected, "{run:?}");
+        last = Some(run);
+    }
+    assert!(last.unwrap().goal_signal, "the door is open");
+}
+
+/// In a locked episode the press leaves the robot at rest, recognised as the start node
+/// again: the world environment hands out the state blocked at the start, with the start's
+/// actions, and the lift–rest–press–pull walk opens the door from there.
+#[test]
+fn a_press_against_the_locked_door_leads_to_the_state_blocked_at_the_start() {
+    let (world, graph) = door_graph();
+    let exec = ExecuteConfig::from_csf(
+        &csf_config_for_world(&world),
+        world.explore.node_tolerance_m,
+    );
+    let mut env = WorldEnv::new(graph.clone(), Sim::new(&door(false), 6), exec);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let start = env.reset(&mut rng).unwrap();
+    let view = env.view().clone();
+    let press = view.edges.outgoing(view.start).iter().copied().find(|&e| {
+        let to = view.edges.edge(e).unwrap().to;
+        bfs_path(&view.edges, to, view.targets[0])
+            .unwrap()
+            .is_some_and(|p| p.edges.len() == 1)
+    });
+    let press = press.expect("a press edge from the start");
+    let tr = env.step(start, ActionId(press.0), &mut rng).unwrap();
+    let blocked = env.blocked_state(view.start);
+    assert_eq!(tr.next, blocked);
+    assert!(!tr.goal_reached);
+    assert_eq!(env.counts().blocked, 1);
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    env.actions(start, &mut a).unwrap();
+    env.actions(blocked, &mut b).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(env.node_of(blocked), Some(graph.start()));
+    // Pressing again fails again; every other route is lift first: take the fewest edges to
+    // the target that do not start with the press.
+    let tr = env.step(blocked, ActionId(press.0), &mut rng).unwrap();
+    assert_eq!(tr.next, blocked);
+    let lift = b.iter().copied().find(|&x| x.0 != press.0).unwrap();
+    let mut s = env.step(blocked, lift, &mut rng).unwrap();
+    let mut steps = 1;
+    while !s.goal_reached && steps < 6 {
+        let here = env
+            .node_of(s.next)
+            .and_then(|n| view.learn_node(n))
+            .unwrap();
+        let p = bfs_path(&view.edges, here, view.targets[0])
+            .unwrap()
+            .unwrap();
+        s = env.step(s.next, ActionId(p.edges[0].0), &mut rng).unwrap();
+        steps += 1;
+    }
+    assert!(
+        s.goal_reached,
+        "lift, rest, press, pull opens the locked door"
+    );
+    assert_eq!(steps, 4);
 }

@@ -159,3 +159,22 @@ fn world_mode_refuses_a_graph_of_another_world() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("hash") && err.lines().count() == 1, "{err}");
 }
+
+/// `contex run door`: one learned policy opens the door whether it was locked or not (the
+/// lock is drawn per episode and unknown to the learner); checked by executing every run's
+/// policy with the lock forced engaged and forced disengaged.
+#[test]
+fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
+    let s = ok(&contex(&[
+        "run",
+        "door",
+        "--runs",
+        "2",
+        "--episodes",
+        "15",
+        "--json",
+    ]));
+    assert_eq!(s["discovery"]["kappa"], 1, "{s}");
+    assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
+    assert_eq!(s["learning"]["final_successes"], 2, "{s}");
+}

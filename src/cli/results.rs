@@ -37,11 +37,14 @@ struct Experiment {
     world_batch: Option<(u32, u32)>,
     /// What the numbers mean, written by hand (the numbers themselves are measured).
     note: &'static str,
+    /// What of the paper's experiment is not reproduced, for the closing list.
+    gap: Option<&'static str>,
 }
 
 const MAZE_NOTE: &str = "With the paper's reward 20/k the greedy policy keeps flipping between episodes: a long exploratory episode pays little at the goal, and with α = 0.9 that pulls the values near the goal down (the reward depends on the whole episode, so it is not Markov). \"Optimal and stays so\" is therefore reached late, far from the paper's ≤ 5; the cost per episode itself falls near the optimum within a few episodes (see `contex run`'s curve.svg). A constant reward of 20, with γ alone preferring short walks, converges after the first successful episode. We keep the paper's reward as the default and report both.";
-const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key (the acceptance bar: ≥ 95 % of runs). Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6 (it was at the cell boundary, where a blocked push made a node of its own and put the hidden state two nodes deep, beyond κ = 1).";
-const DOOR_NOTE: &str = "**Not covered in world mode yet.** Discovery finds the door's graph (κ = 1), but the door-opening edge does not execute through CDMP replay: in the world no episode reaches the goal (the executor follows the recorded pose path with the compliant law and replays the handle's world-axis probe, yet the leaf does not swing open). The graph-mode rows learn on the recorded transitions only, and their greedy walks fail when executed in the world. Edge execution on joint chains needs work (src/graph/execute.rs).";
+const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key (the acceptance bar: ≥ 95 % of runs). Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6 (it was at the cell boundary, where a blocked push made a node of its own and put the hidden state two nodes deep, beyond κ = 1). The discovered κ = 1 graph's shortest walk (4 edges) ends with J6 → exit from the state (J6, previous node below it), a transition discovery recorded after it had visited the key three nodes earlier, beyond κ = 1: in the world that edge stops at the closed barrier, at no node (the *missed* transitions below), so no policy can take it. World-mode convergence is therefore judged against the best policy over the outcomes actually executed (6 edges: past the key), not against the recorded graph; graph-mode learners, which only see the recorded transitions, learn the 4-edge walk and fail in the world.";
+const DOOR_NOTE: &str = "One learned policy opens the door whether it was locked or not: every run's greedy policy is executed once more with the lock forced engaged and forced disengaged (the line below the table). A press against the locked door leaves the handle at rest and the robot is recognised at the start node again; the world environment gives that the state *blocked at the start* (in Eq. 10 the start has no previous node, so \"at rest after a press that did not move\" is history the start state lacks), from which the learner goes on to lift the handle. Two policies work in both cases: lift, rest, press, pull (4 edges), and press, then lift where the press failed (2 or 5 edges, 3.5 on average with the lock engaged in half of the episodes); the second is optimal on average, the first in the worst case. *Episodes to converge* asks for the optimum on average, and with the paper's reward and α = 0.9 the greedy policy flips between the two (a pull after a lucky press pays 20/2, a lift-first walk 20/4), so few runs converge by that definition although all of them open the door. Graph-mode learners see only the recorded transitions, where the press always works, and learn press-pull, which fails when the door is locked. The latch of the built-in door releases at −0.4 rad (it was at −0.5 rad, the angle the 7 N probe holds the handle at against its spring, so a pull opened the leaf only when it began from a deep press: discovery did, CDMP replay did not).";
+const GEARBOX_NOTE: &str = "Discovery finds the gear lanes (the reverse lane behind the push-down is a known gap, being fixed in discovery). Only the single goal (engage 5th gear) is measured here; the shift-sequence task 1 → 2 → 3 → 4 → 5 (`learn::GoalSequence`) is not wired into the command line yet, so the paper's 6–7 cycles (Fig. 11) are not reproduced.";
 
 const EXPERIMENTS: [Experiment; 5] = [
     Experiment {
@@ -50,6 +53,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: true,
         world_batch: None,
         note: MAZE_NOTE,
+        gap: None,
     },
     Experiment {
         world: "maze-locked",
@@ -57,20 +61,23 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: true,
         world_batch: None,
         note: LOCKED_NOTE,
+        gap: None,
     },
     Experiment {
         world: "door",
         paper: "≈ 6–7 episodes (Fig. 9)",
         flat: false,
-        world_batch: Some((2, 10)),
+        world_batch: None,
         note: DOOR_NOTE,
+        gap: None,
     },
     Experiment {
         world: "gearbox",
         paper: "6–7 cycles (Fig. 11)",
         flat: false,
-        world_batch: Some((2, 10)),
-        note: "",
+        world_batch: None,
+        note: GEARBOX_NOTE,
+        gap: Some("gearbox (the shift sequence)"),
     },
     Experiment {
         world: "bayonet",
@@ -78,6 +85,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: false,
         world_batch: Some((2, 10)),
         note: "",
+        gap: None,
     },
 ];
 
@@ -129,8 +137,14 @@ Generated by `contex results --runs {r} --episodes {e} --seed {seed} > docs/RESU
 (release build); do not edit by hand. Every number is measured in the simulator: discovery \
 (Algorithm 1) with seed {seed}, then {r} independent learning runs of {e} episodes each.\n\n\
 **Columns.** *Episodes to converge*: the first episode after which the greedy policy is \
-optimal on the discovered graph and stays so to the last episode, median [15th–85th \
-percentile] over runs (∞: the run never converged; Simonič 2024 reads it off Figs. 7, 9, 11). \
+optimal and stays so to the last episode, median [15th–85th percentile] over runs (∞: the \
+run never converged; Simonič 2024 reads it off Figs. 7, 9, 11). Optimal means: in graph \
+mode, as short as the discovered graph's shortest walk; in world mode, sure to reach the \
+goal and as short on average as the best policy over the outcome frequencies executed in \
+the world so far (the recorded transitions plus every transition executed up to that \
+episode; a stochastic shortest-path problem, `learn::OutcomeModel`), because hidden state \
+can send an edge elsewhere than discovery saw it go. Without hidden state both are the \
+same walk. \
 *Success*: runs whose greedy policy, executed once more in the world after learning, reaches \
 the goal. *Robot time*: simulated seconds of robot motion until convergence, and over all \
 {e} learning episodes, mean [15th–85th percentile]. *World mode*: every chosen edge is \
@@ -148,8 +162,8 @@ grid of the measured position, moves of one cell by the impedance controller, no
     for x in &EXPERIMENTS {
         let (world, _) = resolve_world(x.world)?;
         let _ = writeln!(s, "## {}\n\nPaper: {}.\n", x.world, x.paper);
-        if x.note.starts_with("**Not covered") {
-            uncovered.push(format!("{} (world mode)", x.world));
+        if let Some(gap) = x.gap {
+            uncovered.push(gap.to_string());
         }
         if !x.note.is_empty() {
             let _ = writeln!(s, "{}\n", x.note);
@@ -270,7 +284,11 @@ counting discovery too ({d:.0} s), flat / (discovery + learning) = {:.2}.",
         s.push('\n');
     }
     if !uncovered.is_empty() {
-        let _ = writeln!(s, "## Not yet covered\n\n{}: see each section for why. These rows will fill in once discovery finds those worlds' targets and their edges execute through the controller.\n", uncovered.join(", "));
+        let _ = writeln!(
+            s,
+            "## Not yet covered\n\n{}: see each section for why.\n",
+            uncovered.join(", ")
+        );
     }
     let _ = writeln!(
         s,

@@ -26,7 +26,7 @@
 //! use contex::learn::{ActionId, OutcomeModel, StateId};
 //! // Rest (0) --press--> pressed (1) --pull--> open (2), but pressing may leave the robot
 //! // at rest (locked); lifting (3) and returning (4) unlocks: 0 -> 3 -> 4 -> 1 -> 2.
-//! let mut m = OutcomeModel::new(5, &[StateId(2)]);
+//! let mut m = OutcomeModel::new(6, &[StateId(2)]);
 //! m.add(StateId(0), ActionId(0), StateId(1));
 //! m.add(StateId(1), ActionId(1), StateId(2));
 //! m.add(StateId(0), ActionId(2), StateId(3));

@@ -68,6 +68,9 @@ struct RunSummary {
     world: String,
     discovery: Discovered,
     learning: LearnOutcome,
+    /// Leaf skills the world names, trained and added to the graph before learning.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    leaves: Vec<contex::graph::LeafReport>,
     /// The learned policy (run 0's table) executed once more in a fresh episode.
     execution: WalkReport,
 }
@@ -93,7 +96,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
     }
     let (world, _origin) = resolve_world(&a.world)?;
-    let graph = explore(&world, a.seed)?;
+    let mut graph = explore(&world, a.seed)?;
+    let leaves = super::skill::train_world_leaves(&mut graph, &world, a.seed)?;
     let plan = LearnPlan {
         mode: a.mode,
         algo: Algo::QLambda,
@@ -153,6 +157,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             robot_time_s: graph.statistics.robot_time_s,
         },
         learning: outcome,
+        leaves,
         execution,
     };
     let mut written = Vec::new();
@@ -192,6 +197,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             "{}: discovered {} nodes, {} edges (κ = {}, {} target node(s)) in {} passes, {:.0} s of robot time\n",
             summary.world, d.nodes, d.edges, d.kappa, d.targets, d.passes, d.robot_time_s
         );
+        s.push_str(&super::skill::leaf_lines(&summary.leaves));
         s.push_str(&summary_text(&summary.learning));
         let e = &summary.execution;
         let nodes: Vec<String> = e

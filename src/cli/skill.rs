@@ -320,3 +320,57 @@ fn run_cmd(a: RunArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// The leaf skills a world names (`explore.leaves`), trained on plants of that world and
+/// added to its discovered graph as edges from the start node (`graph::train_leaf_edges`);
+/// `contex run`'s hook. Nothing to do, and no randomness drawn, for a world that names none.
+pub fn train_world_leaves(
+    graph: &mut contex::graph::TaskGraph,
+    world: &contex::world::schema::WorldDef,
+    seed: u64,
+) -> Result<Vec<contex::graph::LeafReport>> {
+    if world.explore.leaves.is_empty() {
+        return Ok(Vec::new());
+    }
+    // Its own stream, so that the leaves do not shift the learner's draws.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x1EAF_5EED);
+    contex::graph::train_leaf_edges(
+        graph,
+        &world.explore.leaves,
+        |s| contex::world::Sim::new(world, s),
+        world.explore.node_tolerance_m,
+        &mut rng,
+        &mut |_, _| {},
+    )
+    .with_context(|| format!("world `{}`", world.name))
+}
+
+/// One line per trained leaf skill for `contex run`'s summary.
+pub fn leaf_lines(reports: &[contex::graph::LeafReport]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    for r in reports {
+        let _ = writeln!(
+            s,
+            "leaf skill `{}` ({}, {} trials): noiseless {} after {}; learned edge e{} n{} -> n{}{} {} ({:.1} s, peak {:.1} N)",
+            r.skill,
+            r.learner,
+            r.trials,
+            if r.goal_reached { "success" } else { "failure" },
+            r.success_after_trials
+                .map_or("no update".to_string(), |t| format!("{t} trials")),
+            r.edge,
+            r.from,
+            r.to,
+            if r.new_node { " (new node)" } else { "" },
+            if r.goal_reached && r.completed {
+                "reaches the goal"
+            } else {
+                "does not reach the goal"
+            },
+            r.duration_s,
+            r.max_force_n
+        );
+    }
+    s
+}

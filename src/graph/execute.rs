@@ -224,6 +224,9 @@ pub enum ExecuteError {
     /// The graph has no such edge.
     #[error("edge {0} does not exist in the task graph")]
     UnknownEdge(EdgeId),
+    /// A leaf-skill primitive (TFF task, force profile) refused or failed.
+    #[error(transparent)]
+    Primitive(#[from] crate::skills::PrimitiveError),
     /// The edge's primitive cannot be replayed by this executor.
     #[error("edge {edge}: primitive `{primitive}` cannot be executed by CDMP replay")]
     Unsupported {
@@ -327,15 +330,10 @@ pub fn execute_edge(
     let (from, to) = graph
         .endpoints(edge)
         .ok_or(ExecuteError::UnknownEdge(edge))?;
-    #[allow(unreachable_patterns)]
     let dmp = match &e.primitive {
         EdgePrimitive::Cdmp(d) => d,
-        other => {
-            return Err(ExecuteError::Unsupported {
-                edge,
-                primitive: other.name(),
-            })
-        }
+        // A leaf skill executes through its own controller (`graph::leaf`).
+        leaf => return super::leaf::execute_leaf(plant, graph, edge, (from, to), leaf, config),
     };
     // Discovery cuts a pass at its sample nearest to a node, and a pass that stopped where
     // it rejoined an earlier one ends a little past the junction: the recorded end can lie a

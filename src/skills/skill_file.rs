@@ -353,6 +353,24 @@ impl SkillFile {
         })
     }
 
+    /// A built-in skill by name (see [`builtin_skill_names`]) or else a skill file's path.
+    pub fn resolve(name_or_path: &str) -> Result<SkillFile, SkillFileError> {
+        if let Some(text) = builtin_skill(name_or_path) {
+            return Self::from_ron_str(text, &format!("skills/{name_or_path}.skill.ron"));
+        }
+        let path = std::path::Path::new(name_or_path);
+        if !path.exists() {
+            return Err(SkillFileError::Io {
+                file: name_or_path.to_string(),
+                message: format!(
+                    "neither a built-in skill ({}) nor a skill file",
+                    builtin_skill_names().collect::<Vec<_>>().join(", ")
+                ),
+            });
+        }
+        Self::load(path)
+    }
+
     /// Read and validate a skill file.
     pub fn load(path: &std::path::Path) -> Result<SkillFile, SkillFileError> {
         let file = path.display().to_string();
@@ -374,6 +392,44 @@ impl SkillFile {
         s.push('\n');
         s
     }
+}
+
+/// The skill files in `skills/`, embedded so that `contex run` finds the leaf skills its
+/// built-in worlds name with no files at hand.
+const BUILTIN_SKILLS: &[(&str, &str)] = &[
+    (
+        "lever-door",
+        include_str!("../../skills/lever-door.skill.ron"),
+    ),
+    (
+        "cucumber-linear",
+        include_str!("../../skills/cucumber-linear.skill.ron"),
+    ),
+    (
+        "cucumber-gaussian",
+        include_str!("../../skills/cucumber-gaussian.skill.ron"),
+    ),
+    (
+        "cucumber-reinforce",
+        include_str!("../../skills/cucumber-reinforce.skill.ron"),
+    ),
+    (
+        "banana-linear",
+        include_str!("../../skills/banana-linear.skill.ron"),
+    ),
+];
+
+/// The text of the built-in skill `name` (`skills/NAME.skill.ron`), if there is one.
+pub fn builtin_skill(name: &str) -> Option<&'static str> {
+    BUILTIN_SKILLS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
+/// The names of the built-in skills.
+pub fn builtin_skill_names() -> impl Iterator<Item = &'static str> {
+    BUILTIN_SKILLS.iter().map(|(n, _)| *n)
 }
 
 /// A world of either kind, as a [`Plant`].
@@ -582,14 +638,29 @@ pub fn train(
     let world = WorldSource::resolve(&skill.world)?;
     let mut plant = world.plant(rng.next_u64());
     let mut eval_plant = world.plant(rng.next_u64());
+    train_on(skill, &mut plant, &mut eval_plant, rng, progress)
+}
+
+/// Train `skill` on the plants given, whatever its `world` field names: roll-outs for
+/// learning on `plant`, the noiseless evaluations after every update on `eval_plant` (give
+/// it its own seed). Every roll-out begins with a [`Plant::reset`], so the skill learns from
+/// the world's start state. This is how a world that names a leaf skill trains it on itself
+/// (`graph::train_leaf_edges`); [`train`] builds both plants from the skill's world.
+pub fn train_on(
+    skill: &SkillFile,
+    plant: &mut dyn Plant,
+    eval_plant: &mut dyn Plant,
+    rng: &mut dyn RngCore,
+    progress: &mut dyn FnMut(&EpisodeReport),
+) -> Result<TrainResult, TrainError> {
     match (&skill.task, &skill.learner, &skill.cost) {
         (SkillTask::Tff(t), LearnerSpec::Power { .. }, SkillCost::Cutting(r)) => {
             match t.policy.build()? {
                 BuiltPolicy::Linear(p) => {
-                    train_power(skill, t, p, r, &mut plant, &mut eval_plant, rng, progress)
+                    train_power(skill, t, p, r, plant, eval_plant, rng, progress)
                 }
                 BuiltPolicy::Gaussian(p) => {
-                    train_power(skill, t, p, r, &mut plant, &mut eval_plant, rng, progress)
+                    train_power(skill, t, p, r, plant, eval_plant, rng, progress)
                 }
                 BuiltPolicy::None => Err(TrainError::Mismatch("PoWER needs a policy to learn")),
             }
@@ -597,16 +668,16 @@ pub fn train(
         (SkillTask::Tff(t), LearnerSpec::Reinforce { .. }, SkillCost::Cutting(r)) => {
             match t.policy.build()? {
                 BuiltPolicy::Linear(p) => {
-                    train_reinforce(skill, t, p, r, &mut plant, &mut eval_plant, rng, progress)
+                    train_reinforce(skill, t, p, r, plant, eval_plant, rng, progress)
                 }
                 BuiltPolicy::Gaussian(p) => {
-                    train_reinforce(skill, t, p, r, &mut plant, &mut eval_plant, rng, progress)
+                    train_reinforce(skill, t, p, r, plant, eval_plant, rng, progress)
                 }
                 BuiltPolicy::None => Err(TrainError::Mismatch("REINFORCE needs a policy to learn")),
             }
         }
         (SkillTask::ForceProfile(f), LearnerSpec::Pi2 { .. }, SkillCost::Door(c)) => {
-            train_pi2(skill, f, c, &mut plant, &mut eval_plant, rng, progress)
+            train_pi2(skill, f, c, plant, eval_plant, rng, progress)
         }
         _ => Err(TrainError::Mismatch(
             "the task, learner and cost of the skill do not fit together",

@@ -894,6 +894,14 @@ fn validate(w: &WorldDef) -> Check {
             format!("is {} (expected 1 to 1000 attempts)", e.attempts),
         ));
     }
+    for (i, leaf) in e.leaves.iter().enumerate() {
+        if leaf.skill.trim().is_empty() {
+            return Err(problem(
+                format!("explore.leaves[{i}].skill"),
+                "is empty (expected a built-in skill name such as \"lever-door\" or a skill file)",
+            ));
+        }
+    }
 
     if let Some(truth) = &w.truth {
         validate_truth(truth, w, &names)?;

@@ -504,6 +504,22 @@ pub struct ExploreDef {
     /// apart and is still one path.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub path_tolerance_m: Option<f64>,
+    /// Leaf-skill edges that constraint following cannot find (default empty): each names a
+    /// skill file whose skill `contex run` trains on this world and adds to the discovered
+    /// graph as an edge from the start node, e.g. `[(skill: "lever-door")]` for a door whose
+    /// opening needs a learned force profile (see `graph::train_leaf_edges`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub leaves: Vec<LeafDef>,
+}
+
+/// A leaf-skill edge a world names (see [`ExploreDef::leaves`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeafDef {
+    /// The skill: a built-in skill name (`lever-door`, `cucumber-linear`, …; see
+    /// `skills::builtin_skill_names`) or the path of a `*.skill.ron` file. Its own `world`
+    /// field is not used: the skill is trained on the world that names it.
+    pub skill: String,
 }
 
 fn is_one(n: &usize) -> bool {
@@ -533,6 +549,7 @@ impl Default for ExploreDef {
             pairs: Vec::new(),
             stop_at_target: false,
             path_tolerance_m: None,
+            leaves: Vec::new(),
         }
     }
 }

@@ -11,6 +11,44 @@ use contex::skills::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// `skill` with PoWER settings from the environment, for calibration runs: `CONTEX_STD`
+/// (comma-separated), `CONTEX_H`, `CONTEX_KEPT`, `CONTEX_DECAY` (`factor,min_std`),
+/// `CONTEX_EPISODES`.
+fn with_overrides(mut s: SkillFile) -> SkillFile {
+    use contex::skills::{LearnerSpec, ReturnTransform, StdAdaptation};
+    let var = |k: &str| std::env::var(k).ok();
+    if let LearnerSpec::Power {
+        std,
+        config,
+        episodes,
+        ..
+    } = &mut s.learner
+    {
+        if let Some(v) = var("CONTEX_STD") {
+            *std = v.split(',').map(|x| x.parse().unwrap()).collect();
+        }
+        if let Some(v) = var("CONTEX_H") {
+            config.transform = ReturnTransform::Exponential {
+                h: v.parse().unwrap(),
+            };
+        }
+        if let Some(v) = var("CONTEX_KEPT") {
+            config.kept_rollouts = v.parse().unwrap();
+        }
+        if let Some(v) = var("CONTEX_DECAY") {
+            let f: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
+            config.adaptation = StdAdaptation::Decay {
+                factor: f[0],
+                min_std: f[1],
+            };
+        }
+        if let Some(v) = var("CONTEX_EPISODES") {
+            *episodes = v.parse().unwrap();
+        }
+    }
+    s
+}
+
 fn skill(name: &str) -> SkillFile {
     let path = format!("{}/skills/{name}.skill.ron", env!("CARGO_MANIFEST_DIR"));
     SkillFile::load(std::path::Path::new(&path)).unwrap_or_else(|e| panic!("{e}"))
@@ -131,6 +169,11 @@ fn malformed_or_unsafe_skill_files_are_rejected_with_file_line_and_field() {
             "learner.episodes",
             line_of("episodes:"),
         ),
+        (
+            text.replace("std: [120.0, 50.0, 6.0]", "std: [120.0, -50.0, 6.0]"),
+            "learner.std",
+            line_of("std:"),
+        ),
     ];
     for (bad, field, line) in cases {
         let e = SkillFile::from_ron_str(&bad, "cut.skill.ron")
@@ -147,11 +190,36 @@ fn malformed_or_unsafe_skill_files_are_rejected_with_file_line_and_field() {
         env!("CARGO_MANIFEST_DIR")
     ))
     .unwrap();
-    let bad = door.replace("max_force_n: 80.0", "max_force_n: -1.0");
-    let e = SkillFile::from_ron_str(&bad, "door.ron")
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("task.max_force_n"), "{e}");
+    let door_line = |needle: &str| door.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let cases = [
+        (
+            door.replace("max_force_n: 80.0", "max_force_n: -1.0"),
+            "task.max_force_n",
+            None,
+        ),
+        (
+            door.replace("rollouts: 10,", "rollouts: 0,"),
+            "learner.rollouts",
+            Some(door_line("rollouts: 10,")),
+        ),
+        (
+            door.replace("exploration_variance: 100.0", "exploration_variance: NaN"),
+            "learner.config.exploration_variance",
+            Some(door_line("exploration_variance")),
+        ),
+    ];
+    for (bad, field, line) in cases {
+        let e = SkillFile::from_ron_str(&bad, "door.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("door.ron:") && e.contains(field),
+            "{field}: {e}"
+        );
+        if let Some(line) = line {
+            assert!(e.starts_with(&format!("door.ron:{line}:")), "{field}: {e}");
+        }
+    }
 }
 
 #[test]
@@ -208,8 +276,46 @@ fn sweep_reinforce_cucumber() {
 #[test]
 #[ignore = "long: 20 seeds of PI² on the lever door"]
 fn sweep_pi2_lever_door() {
-    let (ok, _) = sweep("lever-door", 20, false);
-    assert_eq!(ok, 20);
+    // Acceptance: the noiseless profile opens the door at 100 % of roll-outs after at most
+    // 110 trials (paper: 110), in every seed. Besides the 3 evaluations after every update,
+    // the final profile of each seed is executed on 20 fresh plants (new sensor-noise
+    // streams); the mean noiseless cost per update over the seeds is the cost curve.
+    let s = skill("lever-door");
+    let mut curve = vec![0.0; 11];
+    let mut after = Vec::new();
+    for seed in 0..20u64 {
+        let r = run(&s, seed, false);
+        assert!(r.episodes.last().unwrap().trials <= 110);
+        for (c, e) in curve.iter_mut().zip(&r.episodes) {
+            *c += e.greedy / 20.0;
+        }
+        let opened = (0..20)
+            .filter(|k| {
+                run_skill(&r.learned, 1000 + 20 * seed + k)
+                    .unwrap()
+                    .goal_reached
+            })
+            .count();
+        let trials = r
+            .success_after()
+            .and_then(|u| r.episodes.iter().find(|e| e.episode == u))
+            .map(|e| e.trials);
+        eprintln!("lever-door seed {seed}: success from {trials:?} trials on; final profile opens {opened}/20 fresh doors");
+        assert_eq!(opened, 20, "seed {seed}");
+        after.push(trials);
+    }
+    let trials: Vec<usize> = after
+        .iter()
+        .map(|t| t.expect("succeeds by 110 trials"))
+        .collect();
+    eprintln!(
+        "lever-door: 20/20 seeds; success from {}–{} trials on (median {}); mean noiseless cost per update {:.1?}",
+        trials.iter().min().unwrap(),
+        trials.iter().max().unwrap(),
+        { let mut t = trials.clone(); t.sort_unstable(); t[t.len() / 2] },
+        curve
+    );
+    assert!(trials.iter().all(|t| *t <= 110));
 }
 
 #[test]
@@ -262,22 +368,8 @@ fn scan_fixed_policies() {
 #[test]
 #[ignore = "calibration: PoWER exploration settings from CONTEX_SKILL / CONTEX_STD / CONTEX_H"]
 fn scan_power_settings() {
-    use contex::skills::LearnerSpec;
     let name = std::env::var("CONTEX_SKILL").unwrap_or_else(|_| "cucumber-linear".into());
-    let mut s = skill(&name);
-    if let Ok(v) = std::env::var("CONTEX_STD") {
-        let std: Vec<f64> = v.split(',').map(|x| x.parse().unwrap()).collect();
-        if let LearnerSpec::Power { std: s0, .. } = &mut s.learner {
-            *s0 = std;
-        }
-    }
-    if let Ok(v) = std::env::var("CONTEX_H") {
-        if let LearnerSpec::Power { config, .. } = &mut s.learner {
-            config.transform = contex::skills::ReturnTransform::Exponential {
-                h: v.parse().unwrap(),
-            };
-        }
-    }
+    let s = with_overrides(skill(&name));
     let seeds: u64 = std::env::var("CONTEX_SEEDS")
         .map(|v| v.parse().unwrap())
         .unwrap_or(10);
@@ -364,5 +456,101 @@ fn per_step_noise_is_low_passed_by_knife_and_vegetable() {
             u.gradient,
             std_of(&e)
         );
+    }
+}
+
+#[test]
+#[ignore = "analysis: the learned cutting policies at first success and at the end, on fresh vegetables"]
+fn cutting_policies_on_fresh_vegetables() {
+    // Each policy is executed once on each of 20 fresh plants (a fresh vegetable: no slice
+    // of an earlier incomplete cut hanging on), so the count measures the policy, not a
+    // chain of evaluations in which one miss makes the next vegetable harder.
+    let name = std::env::var("CONTEX_SKILL").unwrap_or_else(|_| "cucumber-linear".into());
+    let s = with_overrides(skill(&name));
+    let fresh = |learned: &SkillFile, seed: u64| {
+        (0..20)
+            .filter(|k| {
+                run_skill(learned, 5000 + 20 * seed + k)
+                    .unwrap()
+                    .goal_reached
+            })
+            .count()
+    };
+    let (mut all_first, mut all_best, mut all_last) = (0, 0, 0);
+    for seed in 0..20u64 {
+        let r = run(&s, seed, false);
+        let last = fresh(&r.learned, seed);
+        let first = r.first_success().map(|u| {
+            let mut p = r.learned.clone();
+            if let SkillTask::Tff(t) = &mut p.task {
+                t.policy.set_parameters(&r.episodes[u - 1].parameters);
+            }
+            fresh(&p, seed)
+        });
+        // The best-evaluated update (highest noiseless return among those that cut on
+        // every evaluation), as a keep-the-best rule would return it.
+        let best = r
+            .episodes
+            .iter()
+            .filter(|e| e.greedy_success)
+            .max_by(|a, b| a.greedy.total_cmp(&b.greedy))
+            .map(|e| {
+                let mut p = r.learned.clone();
+                if let SkillTask::Tff(t) = &mut p.task {
+                    t.policy.set_parameters(&e.parameters);
+                }
+                fresh(&p, seed)
+            });
+        all_first += usize::from(first == Some(20));
+        all_last += usize::from(last == 20);
+        all_best += usize::from(best == Some(20));
+        eprintln!(
+            "{name} seed {seed}: first success {:?} cuts {first:?}/20 fresh; best-evaluated {best:?}/20; final θ {:.1?} cuts {last}/20 fresh",
+            r.first_success(),
+            r.episodes.last().unwrap().parameters
+        );
+    }
+    eprintln!("{name}: policy at first success cuts 20/20 fresh in {all_first} seeds; best-evaluated in {all_best}; final policy in {all_last}");
+}
+
+#[test]
+#[ignore = "analysis: mean return and cut rate of fixed linear policies over 20 fresh vegetables"]
+fn return_landscape_of_fixed_policies() {
+    use contex::skills::{cutting_rollout, CuttingReward, CuttingTrace, PolicySpec};
+    let name = std::env::var("CONTEX_SKILL").unwrap_or_else(|_| "cucumber-linear".into());
+    let terminal: f64 = std::env::var("CONTEX_TERMINAL")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(50.0);
+    let s = skill(&name);
+    let SkillTask::Tff(t) = &s.task else { panic!() };
+    let world = WorldSource::resolve(&s.world).unwrap();
+    let reward = CuttingReward {
+        cut_through_reward: terminal,
+        ..CuttingReward::default()
+    };
+    for a in [0.0, 150.0, 300.0] {
+        for b in [0.0, 50.0, 100.0] {
+            let mut line = String::new();
+            for c in [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0] {
+                let mut p = t.policy.clone();
+                p.set_parameters(&[a, b, c]);
+                let PolicySpec::LinearCutting { geometry, .. } = p else {
+                    panic!()
+                };
+                let mut built = p.build().unwrap();
+                let mut trace = CuttingTrace::with_capacity(geometry, 40_000);
+                let (mut sum, mut cuts) = (0.0, 0);
+                for k in 0..20 {
+                    let mut plant = world.plant(9000 + k);
+                    let (r, cut) =
+                        cutting_rollout(&t.spec, &mut plant, &mut built, &mut trace, &reward)
+                            .unwrap();
+                    sum += r;
+                    cuts += usize::from(cut);
+                }
+                line += &format!(" C{c:>4}: {:>6.1} {:>2}/20 |", sum / 20.0, cuts);
+            }
+            eprintln!("A {a:>5} B {b:>5}:{line}");
+        }
     }
 }

@@ -198,6 +198,14 @@ pub enum SkillFileError {
     },
 }
 
+/// What range a validated number must lie in.
+#[derive(Clone, Copy)]
+enum Bound {
+    Any,
+    NonNegative,
+    Positive,
+}
+
 struct At<'a> {
     file: &'a str,
     text: &'a str,
@@ -219,12 +227,8 @@ impl At<'_> {
         }
     }
 
-    fn finite_all(
-        &self,
-        field: &str,
-        values: &[f64],
-        positive: bool,
-    ) -> Result<(), SkillFileError> {
+    /// Every value finite and within `bound`.
+    fn finite_all(&self, field: &str, values: &[f64], bound: Bound) -> Result<(), SkillFileError> {
         for (i, v) in values.iter().enumerate() {
             if !v.is_finite() {
                 return Err(self.invalid(
@@ -232,8 +236,13 @@ impl At<'_> {
                     format!("value {i} is {v} (expected a finite number)"),
                 ));
             }
-            if positive && *v <= 0.0 {
-                return Err(self.invalid(field, format!("value {i} is {v} (expected > 0)")));
+            let (ok, expected) = match bound {
+                Bound::Any => (true, ""),
+                Bound::NonNegative => (*v >= 0.0, ">= 0"),
+                Bound::Positive => (*v > 0.0, "> 0"),
+            };
+            if !ok {
+                return Err(self.invalid(field, format!("value {i} is {v} (expected {expected})")));
             }
         }
         Ok(())
@@ -270,7 +279,7 @@ impl SkillFile {
         let task = match raw.task {
             RawTask::Tff { spec, policy } => {
                 let spec = validate_raw(spec, file, text, &["task", "spec"])?;
-                at.finite_all("task.policy.theta", policy.parameters(), false)?;
+                at.finite_all("task.policy.theta", policy.parameters(), Bound::Any)?;
                 policy
                     .build()
                     .map_err(|e| at.invalid("task.policy.theta", e.to_string()))?;
@@ -296,9 +305,11 @@ impl SkillFile {
                 SkillTask::ForceProfile(p)
             }
         };
-        match (&raw.learner, &task) {
+        // The learner's own settings; then its budget, which every learner has: updates and
+        // roll-outs per update.
+        let (episodes, batch, batch_field) = match (&raw.learner, &task) {
             (LearnerSpec::Power { std, episodes, trials, .. }, SkillTask::Tff(t)) => {
-                at.finite_all("learner.std", std, false)?;
+                at.finite_all("learner.std", std, Bound::NonNegative)?;
                 if std.len() != t.policy.parameters().len() {
                     return Err(at.invalid(
                         "learner.std",
@@ -309,26 +320,20 @@ impl SkillFile {
                         ),
                     ));
                 }
-                if std.iter().any(|s| *s < 0.0) {
-                    return Err(at.invalid("learner.std", "has a negative value (expected >= 0)"));
-                }
-                at.count("learner.episodes", *episodes)?;
-                at.count("learner.trials", *trials)?;
+                (*episodes, *trials, "learner.trials")
             }
             (LearnerSpec::Reinforce { noise_std, episodes, trials, config }, SkillTask::Tff(_)) => {
-                at.finite_all("learner.noise_std", &[*noise_std], true)?;
-                at.finite_all("learner.config.learning_rate", &[config.learning_rate], true)?;
-                at.count("learner.episodes", *episodes)?;
-                at.count("learner.trials", *trials)?;
+                at.finite_all("learner.noise_std", &[*noise_std], Bound::Positive)?;
+                at.finite_all("learner.config.learning_rate", &[config.learning_rate], Bound::Positive)?;
+                (*episodes, *trials, "learner.trials")
             }
             (LearnerSpec::Pi2 { episodes, rollouts, config, .. }, SkillTask::ForceProfile(_)) => {
                 at.finite_all(
                     "learner.config.exploration_variance",
                     &[config.exploration_variance],
-                    true,
+                    Bound::Positive,
                 )?;
-                at.count("learner.episodes", *episodes)?;
-                at.count("learner.rollouts", *rollouts)?;
+                (*episodes, *rollouts, "learner.rollouts")
             }
             (LearnerSpec::Pi2 { .. }, _) => {
                 return Err(at.invalid("learner", "Pi2 learns a ForceProfile task (expected Power or Reinforce for a Tff task)"))
@@ -336,7 +341,9 @@ impl SkillFile {
             (_, _) => {
                 return Err(at.invalid("learner", "Power and Reinforce learn a Tff task's policy (expected Pi2 for a ForceProfile task)"))
             }
-        }
+        };
+        at.count("learner.episodes", episodes)?;
+        at.count(batch_field, batch)?;
         match (&raw.cost, &task) {
             (SkillCost::Cutting(_), SkillTask::Tff(_)) | (SkillCost::Door(_), SkillTask::ForceProfile(_)) => {}
             _ => return Err(at.invalid("cost", "does not fit the task (expected Cutting for a Tff task, Door for a ForceProfile task)")),
@@ -589,11 +596,29 @@ pub enum TrainError {
     Mismatch(&'static str),
 }
 
-fn stats(v: &[f64]) -> (f64, f64, f64) {
-    let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let min = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (mean, min, max)
+impl EpisodeReport {
+    /// The report of update `e` (from 0) of `batch` roll-outs each: the scores and goal
+    /// count of its roll-outs, the noiseless evaluation after it, the mean parameters.
+    fn new(
+        e: usize,
+        batch: usize,
+        scores: &[f64],
+        successes: usize,
+        (greedy, greedy_success): (f64, bool),
+        parameters: Vec<f64>,
+    ) -> EpisodeReport {
+        EpisodeReport {
+            episode: e + 1,
+            trials: (e + 1) * batch,
+            mean: scores.iter().sum::<f64>() / scores.len().max(1) as f64,
+            min: scores.iter().copied().fold(f64::INFINITY, f64::min),
+            max: scores.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            success_rate: successes as f64 / batch.max(1) as f64,
+            greedy,
+            greedy_success,
+            parameters,
+        }
+    }
 }
 
 /// Execute a TFF skill once on `plant` (after a reset): its return (Eq. 8) and whether it
@@ -766,18 +791,14 @@ fn train_power<P: super::policy::AxisPolicy + Parameterized + Clone>(
             skill.evaluations,
         )?;
         let returns: Vec<f64> = batch.iter().map(|b| b.ret).collect();
-        let (mean, min, max) = stats(&returns);
-        let report = EpisodeReport {
-            episode: e + 1,
-            trials: (e + 1) * trials,
-            mean,
-            min,
-            max,
-            success_rate: successes as f64 / *trials as f64,
-            greedy,
-            greedy_success: ok,
-            parameters: power.parameters().to_vec(),
-        };
+        let report = EpisodeReport::new(
+            e,
+            *trials,
+            &returns,
+            successes,
+            (greedy, ok),
+            power.parameters().to_vec(),
+        );
         progress(&report);
         reports.push(report);
     }
@@ -847,18 +868,14 @@ fn train_reinforce<P: DifferentiablePolicy + Clone>(
             (f64::NAN, false)
         };
         let returns: Vec<f64> = batch.iter().map(|b| b.1).collect();
-        let (mean, min, max) = stats(&returns);
-        let report = EpisodeReport {
-            episode: e + 1,
-            trials: (e + 1) * trials,
-            mean,
-            min,
-            max,
-            success_rate: successes as f64 / *trials as f64,
-            greedy,
-            greedy_success: ok,
-            parameters: learner.parameters().to_vec(),
-        };
+        let report = EpisodeReport::new(
+            e,
+            *trials,
+            &returns,
+            successes,
+            (greedy, ok),
+            learner.parameters().to_vec(),
+        );
         progress(&report);
         reports.push(report);
         if !finite {
@@ -932,22 +949,18 @@ fn train_pi2(
             greedy += trace.total();
         }
         greedy /= skill.evaluations as f64;
-        let (mean, min, max) = stats(&totals);
-        let report = EpisodeReport {
-            episode: e + 1,
-            trials: (e + 1) * rollouts,
-            mean,
-            min,
-            max,
-            success_rate: successes as f64 / *rollouts as f64,
-            greedy,
-            greedy_success: all,
-            parameters: current
+        let report = EpisodeReport::new(
+            e,
+            *rollouts,
+            &totals,
+            successes,
+            (greedy, all),
+            current
                 .forces
                 .iter()
                 .map(|p| p.iter().sum::<f64>() / p.len().max(1) as f64)
                 .collect(),
-        };
+        );
         progress(&report);
         reports.push(report);
     }

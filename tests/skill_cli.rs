@@ -91,3 +91,29 @@ fn a_skill_file_without_a_force_limit_is_rejected_with_its_line() {
     assert!(!learned.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn train_takes_a_built_in_skill_by_name() {
+    let out = contex()
+        .args(["skill", "train", "lever-door", "--episodes", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["episodes"].as_array().unwrap().len(), 1);
+    let bad = contex()
+        .args(["skill", "train", "no-such-skill"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("no-such-skill") && err.contains("lever-door"),
+        "{err}"
+    );
+}

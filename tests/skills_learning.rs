@@ -12,7 +12,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// `skill` with PoWER settings from the environment, for calibration runs: `CONTEX_STD`
-/// (comma-separated), `CONTEX_H`, `CONTEX_KEPT`, `CONTEX_DECAY` (`factor,min_std`),
+/// (comma-separated), `CONTEX_H`, `CONTEX_KEPT`, `CONTEX_DECAY` (`factor,min_std`), `CONTEX_AGE`,
 /// `CONTEX_EPISODES`.
 fn with_overrides(mut s: SkillFile) -> SkillFile {
     use contex::skills::{LearnerSpec, ReturnTransform, StdAdaptation};
@@ -42,6 +42,9 @@ fn with_overrides(mut s: SkillFile) -> SkillFile {
                 min_std: f[1],
             };
         }
+        if let Some(v) = var("CONTEX_AGE") {
+            config.max_age = Some(v.parse().unwrap());
+        }
         if let Some(v) = var("CONTEX_EPISODES") {
             *episodes = v.parse().unwrap();
         }
@@ -70,7 +73,7 @@ fn run(skill: &SkillFile, seed: u64, verbose: bool) -> TrainResult {
 /// Over `seeds` seeds: how many succeed (noiseless policy cuts/opens on every evaluation)
 /// after the last update, and the distribution of the first such update.
 fn sweep(name: &str, seeds: u64, verbose: bool) -> (usize, Vec<Option<usize>>) {
-    let s = skill(name);
+    let s = with_overrides(skill(name));
     let mut ok = 0;
     let mut first = Vec::new();
     for seed in 0..seeds {

@@ -28,7 +28,7 @@ pub enum SkillCommand {
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// The skill file (`skills/*.skill.ron`).
+    /// The skill file (`skills/*.skill.ron`) or a built-in skill's name (`lever-door`, …).
     skill: PathBuf,
     /// Updates (episodes), instead of the skill file's.
     #[arg(long)]
@@ -162,8 +162,12 @@ fn curve_svg(reports: &[EpisodeReport], title: &str, score: &str) -> String {
 }
 
 fn load(path: &std::path::Path) -> Result<SkillFile> {
+    // A file of that name first, else a built-in skill (`lever-door`, `cucumber-linear`, …).
     // The error names the file, line, column and field.
-    Ok(SkillFile::load(path)?)
+    if path.exists() {
+        return Ok(SkillFile::load(path)?);
+    }
+    Ok(SkillFile::resolve(&path.display().to_string())?)
 }
 
 pub fn run(cmd: SkillCommand) -> Result<()> {

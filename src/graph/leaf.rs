@@ -71,7 +71,7 @@ pub enum LeafError {
         /// The name or path given.
         skill: String,
         /// What is wrong with it.
-        problem: SkillFileError,
+        problem: Box<SkillFileError>,
     },
     /// Training failed.
     #[error("training leaf skill `{skill}`: {problem}")]
@@ -79,7 +79,7 @@ pub enum LeafError {
         /// The skill's name.
         skill: String,
         /// What failed.
-        problem: TrainError,
+        problem: Box<TrainError>,
     },
     /// Executing the learned skill failed.
     #[error("executing leaf skill `{skill}`: {problem}")]
@@ -87,7 +87,7 @@ pub enum LeafError {
         /// The skill's name.
         skill: String,
         /// What failed.
-        problem: PrimitiveError,
+        problem: Box<PrimitiveError>,
     },
     /// The plant does not start at the graph's start node, where a leaf edge begins.
     #[error("leaf skill `{skill}`: the plant starts {distance_m:.3} m from the graph's start node (tolerance {tolerance_m} m)")]
@@ -159,7 +159,7 @@ pub fn train_leaf_edges<P: Plant>(
         let skill = SkillFile::resolve(&leaf.skill).map_err(|problem| LeafError::Skill {
             index,
             skill: leaf.skill.clone(),
-            problem,
+            problem: Box::new(problem),
         })?;
         let name = skill.name.clone();
         let mut plant = plant_for_seed(rng.next_u64());
@@ -169,7 +169,7 @@ pub fn train_leaf_edges<P: Plant>(
         })
         .map_err(|problem| LeafError::Train {
             skill: name.clone(),
-            problem,
+            problem: Box::new(problem),
         })?;
         let primitive = match trained.learned.task.clone() {
             SkillTask::Tff(t) => EdgePrimitive::Tff(t),
@@ -194,7 +194,7 @@ pub fn train_leaf_edges<P: Plant>(
             .execute(&mut odometer)
             .map_err(|problem| LeafError::Execute {
                 skill: name.clone(),
-                problem,
+                problem: Box::new(problem),
             })?;
         let length_m = odometer.length_m;
         let end = out.final_pose;

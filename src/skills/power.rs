@@ -91,6 +91,12 @@ pub struct PowerConfig {
     pub transform: ReturnTransform,
     /// Exploration adaptation; default `Fixed`.
     pub adaptation: StdAdaptation,
+    /// Kept trials older than this many updates leave the memory (0: only the current
+    /// batch is averaged). Default none: Kober & Peters' importance sampling over the whole
+    /// run, which suits a deterministic task; where every trial meets a different world (a
+    /// new vegetable), an old high return is partly luck that no later trial re-tests.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_age: Option<usize>,
 }
 
 impl Default for PowerConfig {
@@ -99,6 +105,7 @@ impl Default for PowerConfig {
             kept_rollouts: 10,
             transform: ReturnTransform::Exponential { h: 10.0 },
             adaptation: StdAdaptation::Fixed,
+            max_age: None,
         }
     }
 }
@@ -130,6 +137,9 @@ pub struct Power {
     std: Vec<f64>,
     config: PowerConfig,
     kept: Vec<PowerTrial>,
+    /// The update each kept trial was run before (its index from 0), parallel to `kept`.
+    kept_born: Vec<usize>,
+    updates: usize,
 }
 
 impl Power {
@@ -170,6 +180,8 @@ impl Power {
             std,
             config,
             kept: Vec::new(),
+            kept_born: Vec::new(),
+            updates: 0,
         })
     }
 
@@ -218,10 +230,20 @@ impl Power {
             }
         }
         let mean_return = trials.iter().map(|t| t.ret).sum::<f64>() / trials.len() as f64;
-        let mut pool: Vec<PowerTrial> = self.kept.iter().chain(trials).cloned().collect();
+        let now = self.updates;
+        let young = |born: usize| self.config.max_age.is_none_or(|age| now - born <= age);
+        let mut pool: Vec<(PowerTrial, usize)> = self
+            .kept
+            .iter()
+            .cloned()
+            .zip(self.kept_born.iter().copied())
+            .filter(|(_, born)| young(*born))
+            .chain(trials.iter().cloned().map(|t| (t, now)))
+            .collect();
         // Stable sort, best first; ties keep their order so the result is deterministic.
-        pool.sort_by(|a, b| b.ret.total_cmp(&a.ret));
+        pool.sort_by(|a, b| b.0.ret.total_cmp(&a.0.ret));
         pool.truncate(self.config.kept_rollouts);
+        let (pool, born): (Vec<PowerTrial>, Vec<usize>) = pool.into_iter().unzip();
         let weights = transformed_returns(&pool, self.config.transform)?;
         let sum: f64 = weights.iter().sum();
         if sum <= 0.0 {
@@ -255,6 +277,8 @@ impl Power {
         }
         let best_return = pool[0].ret;
         self.kept = pool;
+        self.kept_born = born;
+        self.updates += 1;
         Ok(PowerUpdate {
             delta,
             best_return,
@@ -310,7 +334,38 @@ mod tests {
             kept_rollouts: 10,
             transform: ReturnTransform::Raw,
             adaptation: StdAdaptation::Fixed,
+            max_age: None,
         }
+    }
+
+    #[test]
+    fn max_age_drops_old_trials_from_the_average() {
+        // Update 1: θ = 0, one trial at 4 with R = 3 → θ = 4 (it is the whole pool).
+        // Update 2: one trial at 2 (ε = −2) with R = 1. With memory the pool is {4: R 3,
+        // 2: R 1}: δθ = (0·3 − 2·1)/4 = −0.5 → θ = 3.5. With max_age 0 the old trial is gone:
+        // δθ = −2 → θ = 2.
+        let trial = |x: f64, ret: f64| PowerTrial {
+            parameters: vec![x],
+            ret,
+        };
+        let mut with_memory = Power::new(vec![0.0], vec![1.0], raw()).unwrap();
+        let mut fresh = Power::new(
+            vec![0.0],
+            vec![1.0],
+            PowerConfig {
+                max_age: Some(0),
+                ..raw()
+            },
+        )
+        .unwrap();
+        for p in [&mut with_memory, &mut fresh] {
+            p.update(&[trial(4.0, 3.0)]).unwrap();
+            assert!((p.parameters()[0] - 4.0).abs() < 1e-12);
+            p.update(&[trial(2.0, 1.0)]).unwrap();
+        }
+        assert!((with_memory.parameters()[0] - 3.5).abs() < 1e-12);
+        assert!((fresh.parameters()[0] - 2.0).abs() < 1e-12);
+        assert_eq!(fresh.kept_trials().len(), 1);
     }
 
     #[test]
@@ -372,6 +427,7 @@ mod tests {
             kept_rollouts: 10,
             transform: ReturnTransform::Exponential { h: 3f64.ln() },
             adaptation: StdAdaptation::Fixed,
+            max_age: None,
         };
         let mut p = Power::new(vec![0.0], vec![1.0], cfg).unwrap();
         let trials = [
@@ -400,6 +456,7 @@ mod tests {
             kept_rollouts: 10,
             transform: ReturnTransform::Raw,
             adaptation: StdAdaptation::ReturnWeighted { min_std: 0.1 },
+            max_age: None,
         };
         let mut p = Power::new(vec![0.0], vec![1.0], cfg).unwrap();
         p.update(&[

@@ -1,5 +1,6 @@
-//! The recording options on the command line: `--mcap`, `--decimate`, `--svg`, `--quiet`,
-//! and the clear refusal of `--rrd` until the Rerun sink is wired in.
+//! The recording options on the command line: `--mcap`, `--rrd`, `--decimate`, `--svg`,
+//! `--quiet`, on `follow`, `explore`, `learn`, `run` and `skill train`; recording never
+//! changes what a command computes.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -33,6 +34,160 @@ fn topic_counts(path: &PathBuf) -> std::collections::BTreeMap<String, u64> {
             )
         })
         .collect()
+}
+
+/// The `message` of every `/events` log entry, in file order.
+fn event_texts(path: &PathBuf) -> Vec<String> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/events")
+        .map(|m| {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            v["message"].as_str().unwrap().to_string()
+        })
+        .collect()
+}
+
+fn read(path: &PathBuf) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn run_records_discovery_learning_and_the_final_walk_without_changing_them() {
+    let mcap = scratch("run.mcap");
+    let plain = scratch("run-plain");
+    let recorded = scratch("run-recorded");
+    let args = ["run", "maze", "--runs", "2", "--episodes", "3", "--quiet"];
+    let o = contex(&[&args[..], &["-o", plain.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = contex(
+        &[
+            &args[..],
+            &[
+                "-o",
+                recorded.to_str().unwrap(),
+                "--mcap",
+                mcap.to_str().unwrap(),
+                "--decimate",
+                "25",
+            ],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("run.mcap"));
+    for f in ["graph.ron", "summary.json", "curve.csv"] {
+        // Everything but the wall-clock time of discovery.
+        let strip = |t: String| -> Vec<String> {
+            t.lines()
+                .filter(|l| !l.contains("wall_clock_ms"))
+                .map(str::to_string)
+                .collect()
+        };
+        let (a, b) = (strip(read(&plain.join(f))), strip(read(&recorded.join(f))));
+        let first = a.iter().zip(&b).position(|(x, y)| x != y);
+        assert!(
+            a.len() == b.len() && first.is_none(),
+            "{f} changed by recording, first at line {first:?}"
+        );
+    }
+    let events = event_texts(&mcap);
+    let episodes: Vec<&String> = events.iter().filter(|e| e.contains(" episode ")).collect();
+    assert_eq!(episodes.len(), 2 * 3, "{episodes:?}");
+    assert!(episodes[0].starts_with("run 0 episode 0 finished"));
+    assert!(episodes[5].starts_with("run 1 episode 2 finished"));
+    // Discovery's passes come first, the final execution last.
+    let first_episode = events.iter().position(|e| e.contains(" episode ")).unwrap();
+    assert!(events[..first_episode]
+        .iter()
+        .any(|e| e.starts_with("pass 0 started")));
+    assert!(events[first_episode..]
+        .iter()
+        .any(|e| e.starts_with("plant reset")));
+    assert!(events.last().unwrap().starts_with("the learned policy"));
+    let counts = topic_counts(&mcap);
+    for t in [
+        "/scalar/learn/return",
+        "/scalar/learn/edges",
+        "/scalar/learn/robot_time_s",
+    ] {
+        assert_eq!(counts[t], 6, "{t}: {counts:?}");
+    }
+    assert!(counts["/tcp"] > 100, "{counts:?}");
+}
+
+#[test]
+fn learn_in_the_world_records_every_episode() {
+    let graph = format!("{}/graphs/example.ron", env!("CARGO_MANIFEST_DIR"));
+    let mcap = scratch("learn.mcap");
+    let args = [
+        "learn",
+        &graph,
+        "--mode",
+        "world",
+        "--runs",
+        "1",
+        "--episodes",
+        "2",
+        "--json",
+    ];
+    let plain = contex(&args);
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
+    let o = contex(&[&args[..], &["--mcap", mcap.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(plain.stdout, o.stdout, "recording changed the result");
+    let events = event_texts(&mcap);
+    let episodes = events.iter().filter(|e| e.contains(" episode ")).count();
+    assert_eq!(episodes, 2, "{events:?}");
+    let counts = topic_counts(&mcap);
+    assert_eq!(counts["/world"], 1);
+    assert!(counts["/tcp"] > 1000, "{counts:?}");
+}
+
+#[test]
+fn skill_training_records_its_roll_outs_and_updates() {
+    let skill = format!("{}/skills/lever-door.skill.ron", env!("CARGO_MANIFEST_DIR"));
+    let mcap = scratch("skill.mcap");
+    let args = ["skill", "train", &skill, "--episodes", "2", "--json"];
+    let plain = contex(&args);
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
+    let o = contex(
+        &[
+            &args[..],
+            &["--mcap", mcap.to_str().unwrap(), "--decimate", "10"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(plain.stdout, o.stdout, "recording changed the result");
+    let events = event_texts(&mcap);
+    let updates: Vec<&String> = events
+        .iter()
+        .filter(|e| e.starts_with("policy update"))
+        .collect();
+    assert_eq!(updates.len(), 2, "{events:?}");
+    assert!(updates[1].starts_with("policy update 2:"));
+    // Every roll-out starts with a reset.
+    assert!(
+        events
+            .iter()
+            .filter(|e| e.starts_with("plant reset"))
+            .count()
+            >= 2
+    );
+    let counts = topic_counts(&mcap);
+    assert_eq!(counts["/scalar/skill/mean"], 2);
+    assert!(counts["/tcp"] > 100, "{counts:?}");
 }
 
 #[test]

@@ -19,16 +19,18 @@ use contex::graph::{
     WorldHash,
 };
 use contex::learn::{
-    bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many, Band, BandConfig,
-    ConvergenceSummary, CostKind, GraphEnv, LearningCurve, ModelOracle, NodeId, OptimalCost,
-    PlotConfig, PlotSeries, QLambdaConfig, ReferenceLine, Reward, Runs, RunsConfig, Walk,
-    WalkConfig,
+    bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many_observed, Band, BandConfig,
+    ConvergenceSummary, CostKind, EpisodeObserver, GraphEnv, LearningCurve, ModelOracle, NodeId,
+    OptimalCost, PlotConfig, PlotSeries, QLambdaConfig, ReferenceLine, Reward, Runs, RunsConfig,
+    Walk, WalkConfig,
 };
+use contex::record::{Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{load_world, resolve_world, world_to_ron, Sim};
 
 use super::follow::csf_config_for;
 use super::output::{json, print, write_atomic};
+use super::record::{LearnWatch, RecordArgs};
 
 /// Where an episode's transitions come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
@@ -109,6 +111,8 @@ pub struct LearnArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    record: RecordArgs,
 }
 
 /// What to learn and how.
@@ -273,6 +277,18 @@ pub fn learn(
     world: Option<&WorldDef>,
     plan: &LearnPlan,
 ) -> Result<LearnOutcome> {
+    learn_observed(graph, world, plan, &Tap::off(), &mut ())
+}
+
+/// [`learn`], recording the robot's motion in the world into `tap` and telling `observer`
+/// about every learning episode.
+pub fn learn_observed(
+    graph: &TaskGraph,
+    world: Option<&WorldDef>,
+    plan: &LearnPlan,
+    tap: &Tap,
+    observer: &mut dyn EpisodeObserver,
+) -> Result<LearnOutcome> {
     let view = graph.to_learn();
     if view.targets.is_empty() {
         bail!("the task graph has no target node: discovery never saw the goal signal, so there is nothing to learn");
@@ -344,7 +360,7 @@ pub fn learn(
                     (Mode::World, Some(w)) => {
                         let mut env = WorldEnv::new(
                             places.clone(),
-                            Sim::new(w, sim_seed(plan.seed, r)),
+                            TappedPlant::new(Sim::new(w, sim_seed(plan.seed, r)), tap.clone()),
                             execute_config_for(w),
                         );
                         let walk = replay(&mut env, &actions, &mut walk_rng)?;
@@ -375,11 +391,12 @@ pub fn learn(
         }
         Algo::QLambda | Algo::Q => match (plan.mode, world) {
             (Mode::Graph, _) => {
-                let (runs, mut envs) = run_many(
+                let (runs, mut envs) = run_many_observed(
                     &learner,
                     &runs_cfg,
                     |_| Ok(model.clone()),
                     &mut judge.clone(),
+                    observer,
                     &mut rng,
                 )?;
                 finish(&mut outcome, &runs, &band);
@@ -389,7 +406,10 @@ pub fn learn(
                         Some(w) => {
                             let mut env = WorldEnv::new(
                                 graph.clone(),
-                                Sim::new(w, sim_seed(plan.seed, r as u32) ^ 1),
+                                TappedPlant::new(
+                                    Sim::new(w, sim_seed(plan.seed, r as u32) ^ 1),
+                                    tap.clone(),
+                                ),
                                 execute_config_for(w),
                             );
                             greedy_walk(
@@ -416,17 +436,18 @@ pub fn learn(
                     judge,
                 };
                 let seed = plan.seed;
-                let (runs, mut envs) = run_many(
+                let (runs, mut envs) = run_many_observed(
                     &learner,
                     &runs_cfg,
                     |r| {
                         Ok(WorldEnv::new(
                             graph.clone(),
-                            Sim::new(w, sim_seed(seed, r.0)),
+                            TappedPlant::new(Sim::new(w, sim_seed(seed, r.0)), tap.clone()),
                             exec.clone(),
                         ))
                     },
                     &mut oracle,
+                    observer,
                     &mut rng,
                 )?;
                 finish(&mut outcome, &runs, &band);
@@ -467,11 +488,17 @@ pub fn learn(
             let mut judge = OptimalCost::edges(cells);
             judge.tolerance = 1.0;
             let seed = plan.seed;
-            let (runs, mut envs) = run_many(
+            let (runs, mut envs) = run_many_observed(
                 &learner,
                 &runs_cfg,
-                |r| FlatGridEnv::new(Sim::new(w, sim_seed(seed, r.0)), cfg.clone()),
+                |r| {
+                    FlatGridEnv::new(
+                        TappedPlant::new(Sim::new(w, sim_seed(seed, r.0)), tap.clone()),
+                        cfg.clone(),
+                    )
+                },
                 &mut judge,
+                observer,
                 &mut rng,
             )?;
             finish(&mut outcome, &runs, &band);
@@ -672,7 +699,15 @@ pub fn run(a: LearnArgs) -> Result<()> {
         seed: a.seed,
         reward: a.reward,
     };
-    let outcome = learn(&graph, world.as_ref(), &plan)?;
+    let tap = a.record.tap(contex::record::Stamp::default())?;
+    if let Some(w) = &world {
+        tap.world(w);
+    }
+    tap.graph(&graph);
+    let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
+    let outcome = learn_observed(&graph, world.as_ref(), &plan, &tap, &mut watch)?;
+    drop(watch);
+    tap.finish()?;
     let curve_csv = outcome.curve.as_ref().map(contex::learn::curve_csv);
     let svg = plot(
         &outcome,
@@ -694,7 +729,11 @@ pub fn run(a: LearnArgs) -> Result<()> {
         print(&json(&outcome)?);
     } else {
         let mut s = summary_text(&outcome);
-        for p in [&a.csv, &a.plot].into_iter().flatten() {
+        for p in [&a.csv, &a.plot]
+            .into_iter()
+            .flatten()
+            .chain(a.record.files())
+        {
             let _ = writeln!(s, "wrote {}", p.display());
         }
         print(&s);

@@ -6,12 +6,17 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use indicatif::ProgressBar;
+
 use contex::control::PathSample;
 use contex::graph::TaskGraph;
-use contex::record::{Decimate, Event, McapRecorder, RecordError, Recorder, Stamp};
+use contex::learn::{EpisodeObserver, EpisodeRecord, RunId};
+use contex::record::{Decimate, Event, McapRecorder, RecordError, Recorder, Stamp, Tap};
 use contex::world::schema::WorldDef;
 
-/// Recording options, flattened into `follow` and `explore` (and the commands to come).
+use super::progress;
+
+/// Recording options, flattened into `follow`, `explore`, `learn`, `run` and `skill train`.
 #[derive(Debug, Clone, Args)]
 pub struct RecordArgs {
     /// Save an MCAP recording for Foxglove (poses, transforms, scene, log; simulated time).
@@ -128,5 +133,88 @@ impl RecordArgs {
             sinks.push("MCAP", Box::new(Decimate::new(rec, self.decimate)));
         }
         Ok(sinks)
+    }
+}
+
+impl RecordArgs {
+    /// Whether any recording was asked for.
+    pub fn is_empty(&self) -> bool {
+        self.rrd.is_none() && self.mcap.is_none()
+    }
+
+    /// The recorders asked for, as a [`Tap`] whose timeline starts at `start` (off when
+    /// nothing was asked for).
+    pub fn tap(&self, start: Stamp) -> Result<Tap> {
+        if self.is_empty() {
+            return Ok(Tap::off());
+        }
+        Ok(Tap::new(Box::new(self.open()?), start))
+    }
+
+    /// The files this will write, for the "wrote …" lines.
+    pub fn files(&self) -> impl Iterator<Item = &PathBuf> {
+        [&self.rrd, &self.mcap].into_iter().flatten()
+    }
+}
+
+/// Watches learning: a progress bar over runs × episodes on stderr, and per episode the
+/// episode's event and its scalars (`learn/return`, `learn/edges`, `learn/length_m`,
+/// `learn/robot_time_s`) into the recording. Stamps carry the episode number.
+pub struct LearnWatch {
+    tap: Tap,
+    bar: ProgressBar,
+    goals: u32,
+    done: u32,
+}
+
+impl LearnWatch {
+    /// A watch over `runs` runs of `episodes` episodes, labelled `label`.
+    pub fn new(tap: Tap, runs: u32, episodes: u32, label: &str) -> LearnWatch {
+        let bar = progress::bar(u64::from(runs) * u64::from(episodes), label);
+        bar.set_message("episodes");
+        LearnWatch {
+            tap,
+            bar,
+            goals: 0,
+            done: 0,
+        }
+    }
+}
+
+impl EpisodeObserver for LearnWatch {
+    fn episode_started(&mut self, _run: RunId, episode: u32) {
+        self.tap.set_episode(Some(u64::from(episode)));
+    }
+
+    fn episode_finished(&mut self, run: RunId, episode: u32, record: &EpisodeRecord, reward: f64) {
+        let success = record.goal_reached();
+        self.tap.event(&Event::EpisodeFinished {
+            run: run.0 as usize,
+            episode: episode as usize,
+            steps: record.steps as usize,
+            success,
+            reward,
+        });
+        self.tap.scalar("learn/return", reward);
+        self.tap.scalar("learn/edges", f64::from(record.cost.edges));
+        self.tap.scalar("learn/length_m", record.cost.length_m);
+        self.tap
+            .scalar("learn/robot_time_s", record.cost.robot_time_s);
+        self.done += 1;
+        self.goals += u32::from(success);
+        self.bar.inc(1);
+        self.bar.set_message(format!(
+            "episodes (run {}), {} of {} reached the goal",
+            run.0 + 1,
+            self.goals,
+            self.done
+        ));
+    }
+}
+
+impl Drop for LearnWatch {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+        self.tap.set_episode(None);
     }
 }

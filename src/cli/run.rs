@@ -14,15 +14,18 @@ use serde::Serialize;
 use contex::dmp::DmpConfig;
 use contex::graph::{Discoverer, DotConfig, TaskGraph, WorldEnv, WorldHash, WorldId};
 use contex::learn::{curve_csv, greedy_walk, WalkConfig};
+use contex::record::{Event, Recorder, Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_config_for, learn, plot, summary_text, Algo, LearnOutcome, LearnPlan, Mode, RewardArg,
-    WalkReport,
+    execute_config_for, learn_observed, plot, summary_text, Algo, LearnOutcome, LearnPlan, Mode,
+    RewardArg, WalkReport,
 };
 use super::output::{json, print, write_atomic};
+use super::progress::PassProgress;
+use super::record::{LearnWatch, RecordArgs};
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -51,6 +54,8 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    record: RecordArgs,
 }
 
 #[derive(Serialize)]
@@ -74,10 +79,19 @@ struct RunSummary {
 
 /// Explore `world` and return its task graph.
 pub fn explore(world: &WorldDef, seed: u64) -> Result<TaskGraph> {
+    explore_recorded(world, seed, &mut ())
+}
+
+/// [`explore`], telling `recorder` what discovery does.
+pub fn explore_recorded(
+    world: &WorldDef,
+    seed: u64,
+    recorder: &mut dyn Recorder,
+) -> Result<TaskGraph> {
     let cfg = discovery_config_for(world);
     let mut sim = Sim::new(world, seed);
     let discovery = Discoverer::new(cfg)?
-        .run(&mut sim)
+        .run_recorded(&mut sim, &mut &mut *recorder)
         .with_context(|| format!("exploring `{}`", world.name))?;
     let id = WorldId {
         name: world.name.clone(),
@@ -93,7 +107,20 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
     }
     let (world, _origin) = resolve_world(&a.world)?;
-    let graph = explore(&world, a.seed)?;
+    // One recording over discovery, learning and the final execution.
+    let mut sinks = a.record.open()?;
+    sinks.world(&world);
+    let graph = {
+        let mut progress = PassProgress::new("explore");
+        explore_recorded(&world, a.seed, &mut (&mut sinks, &mut progress))?
+    };
+    let tap = if a.record.is_empty() {
+        Tap::off()
+    } else {
+        let start = sinks.last_stamp();
+        Tap::new(Box::new(sinks), start)
+    };
+    tap.graph(&graph);
     let plan = LearnPlan {
         mode: a.mode,
         algo: Algo::QLambda,
@@ -102,8 +129,10 @@ pub fn run(a: RunArgs) -> Result<()> {
         seed: a.seed,
         reward: a.reward,
     };
-    let outcome = learn(&graph, Some(&world), &plan)
+    let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
+    let outcome = learn_observed(&graph, Some(&world), &plan, &tap, &mut watch)
         .with_context(|| format!("learning on the task graph of `{}`", world.name))?;
+    drop(watch);
     // Execute run 0's learned policy once more, in a fresh episode of the world.
     let table = outcome
         .tables
@@ -113,9 +142,12 @@ pub fn run(a: RunArgs) -> Result<()> {
     let view = graph.to_learn();
     let mut env = WorldEnv::new(
         graph.clone(),
-        Sim::new(&world, a.seed ^ 0xE7EC),
+        TappedPlant::new(Sim::new(&world, a.seed ^ 0xE7EC), tap.clone()),
         execute_config_for(&world),
     );
+    tap.event(&Event::Message(
+        "executing the learned policy (run 0) in a fresh episode",
+    ));
     let walk = greedy_walk(
         &mut env,
         &table,
@@ -142,6 +174,12 @@ pub fn run(a: RunArgs) -> Result<()> {
         robot_time_s: walk.cost.robot_time_s,
         end: format!("{:?}", walk.end),
     };
+    tap.event(&Event::Message(if walk.reached_goal() {
+        "the learned policy reached the goal"
+    } else {
+        "the learned policy did not reach the goal"
+    }));
+    tap.finish()?;
     let summary = RunSummary {
         world: world.name.clone(),
         discovery: Discovered {
@@ -208,7 +246,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             e.length_m,
             e.robot_time_s
         );
-        for p in &written {
+        for p in written.iter().chain(a.record.files()) {
             let _ = writeln!(s, "wrote {}", p.display());
         }
         print(&s);

@@ -11,12 +11,15 @@ use serde::Serialize;
 use contex::learn::{
     plot_svg, Band, BandConfig, CostKind, EpisodeStats, LearningCurve, PlotConfig, PlotSeries,
 };
+use contex::record::{Event, Stamp};
 use contex::skills::{
-    run_skill, train, EpisodeReport, LearnerSpec, PolicySpec, PrimitiveOutcome, SkillCost,
-    SkillFile, SkillTask,
+    run_skill, train_recorded, EpisodeReport, LearnerSpec, PolicySpec, PrimitiveOutcome, SkillCost,
+    SkillFile, SkillTask, WorldSource,
 };
 
 use super::output::{json, print, write_atomic};
+use super::progress;
+use super::record::RecordArgs;
 
 #[derive(Debug, Subcommand)]
 pub enum SkillCommand {
@@ -48,6 +51,8 @@ pub struct TrainArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    record: RecordArgs,
 }
 
 #[derive(Debug, Args)]
@@ -191,20 +196,45 @@ fn train_cmd(a: TrainArgs) -> Result<()> {
         | LearnerSpec::Reinforce { episodes, .. }
         | LearnerSpec::Pi2 { episodes, .. } => *episodes,
     };
-    let result = train(&skill, &mut rng, &mut |r| {
-        eprintln!(
-            "episode {}/{total}: {} trials, mean {:.2} [{:.2}, {:.2}], {:.0} % reached the goal; noiseless {:.2}, {}",
-            r.episode,
-            r.trials,
-            r.mean,
-            r.min,
-            r.max,
-            100.0 * r.success_rate,
-            r.greedy,
-            if r.greedy_success { "succeeds" } else { "fails" }
-        );
-    })
+    let tap = a.record.tap(Stamp::default())?;
+    if let Ok(WorldSource::World(w)) = WorldSource::resolve(&skill.world) {
+        tap.world(&w);
+    }
+    // Stamps carry the update the roll-outs belong to (from 1).
+    tap.set_episode(Some(1));
+    let bar = progress::bar(total as u64, "train");
+    bar.set_message("updates");
+    let result = train_recorded(
+        &skill,
+        &mut rng,
+        &mut |r| {
+            tap.event(&Event::PolicyUpdate {
+                update: r.episode,
+                value: r.mean,
+            });
+            tap.scalar("skill/mean", r.mean);
+            tap.scalar("skill/noiseless", r.greedy);
+            tap.scalar("skill/success_rate", r.success_rate);
+            tap.set_episode(Some(r.episode as u64 + 1));
+            bar.inc(1);
+            bar.set_message(format!(
+                "updates: mean {:.2}, {:.0} % reached the goal; noiseless {:.2}, {}",
+                r.mean,
+                100.0 * r.success_rate,
+                r.greedy,
+                if r.greedy_success {
+                    "succeeds"
+                } else {
+                    "fails"
+                }
+            ));
+        },
+        &tap,
+    )
     .with_context(|| format!("training {}", a.skill.display()))?;
+    bar.finish_and_clear();
+    tap.set_episode(None);
+    tap.finish()?;
     if let Some(p) = &a.csv {
         write_atomic(p, curve_csv(&result.episodes).as_bytes())?;
     }

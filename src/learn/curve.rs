@@ -95,8 +95,44 @@ pub struct Runs {
 pub fn run_many<E, F, O>(
     learner: &QLambdaConfig,
     config: &RunsConfig,
+    make_env: F,
+    oracle: &mut O,
+    rng: &mut impl Rng,
+) -> Result<(Runs, Vec<E>), LearnError<E::Error>>
+where
+    E: Environment,
+    F: FnMut(RunId) -> Result<E, E::Error>,
+    O: Oracle<E>,
+{
+    run_many_observed(learner, config, make_env, oracle, &mut (), rng)
+}
+
+/// Watches a batch of learning runs episode by episode (a progress bar, a recording). It
+/// only receives; what is learned does not depend on it. `()` watches nothing.
+pub trait EpisodeObserver {
+    /// Episode `episode` (from 0) of run `run` begins.
+    fn episode_started(&mut self, _run: RunId, _episode: u32) {}
+    /// Episode `episode` of run `run` ended as `record` says, and the learner was paid
+    /// `reward` at its end (the goal reward, or 0 when the goal was not reached).
+    fn episode_finished(
+        &mut self,
+        _run: RunId,
+        _episode: u32,
+        _record: &EpisodeRecord,
+        _reward: f64,
+    ) {
+    }
+}
+
+impl EpisodeObserver for () {}
+
+/// [`run_many`], telling `observer` about every episode.
+pub fn run_many_observed<E, F, O>(
+    learner: &QLambdaConfig,
+    config: &RunsConfig,
     mut make_env: F,
     oracle: &mut O,
+    observer: &mut dyn EpisodeObserver,
     rng: &mut impl Rng,
 ) -> Result<(Runs, Vec<E>), LearnError<E::Error>>
 where
@@ -125,8 +161,16 @@ where
         let mut q = QLambda::new(*learner)?;
         let mut episodes = Vec::with_capacity(config.episodes as usize);
         let mut greedy_optimal = Vec::with_capacity(config.episodes as usize);
-        for _ in 0..config.episodes {
-            episodes.push(q.run_episode(&mut env, &mut learn_rng)?);
+        for e in 0..config.episodes {
+            observer.episode_started(run, e);
+            let record = q.run_episode(&mut env, &mut learn_rng)?;
+            let reward = if record.goal_reached() {
+                learner.reward.on_goal(record.steps)
+            } else {
+                0.0
+            };
+            observer.episode_finished(run, e, &record, reward);
+            episodes.push(record);
             let verdict = oracle
                 .is_optimal(&mut env, q.table(), &mut judge_rng)
                 .map_err(LearnError::Environment)?;

@@ -50,8 +50,8 @@ mod walk;
 
 pub use baseline::{bfs_path, dijkstra_path, Path};
 pub use curve::{
-    quantile_sorted, run_many, Band, BandConfig, ConvergenceSummary, EpisodeStats, LearningCurve,
-    RunId, RunRecord, Runs, RunsConfig,
+    quantile_sorted, run_many, run_many_observed, Band, BandConfig, ConvergenceSummary,
+    EpisodeObserver, EpisodeStats, LearningCurve, RunId, RunRecord, Runs, RunsConfig,
 };
 pub use env::{ActionId, CostKind, Environment, StateId, StepCost, Transition};
 pub use error::{ConfigError, LearnError};

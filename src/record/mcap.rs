@@ -43,7 +43,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Value};
 
 use super::{Event, RecordError, Recorder, Stamp};
-use crate::control::{PathSample, Phase, StopReason};
+use crate::control::{PathSample, Phase};
 use crate::graph::TaskGraph;
 use crate::math::{Pose, Quat, Vec3, Wrench};
 use crate::spec::NodeKind;
@@ -750,57 +750,6 @@ fn graph_scene(time_s: f64, g: &TaskGraph) -> Value {
     scene_update(time_s, vec![entity(time_s, "graph", e)])
 }
 
-/// The text of an event for the log.
-pub fn event_text(event: &Event<'_>) -> String {
-    match event {
-        Event::PassStarted {
-            pass,
-            direction,
-            probe,
-        } => format!("pass {pass} started: direction {direction}, probe {probe}"),
-        Event::PassEnded { pass, reason, note } => {
-            let why = match reason {
-                StopReason::NotPossible => "motion not possible",
-                StopReason::Stalled => "motion cannot continue",
-                StopReason::Goal => "goal reached",
-                StopReason::TimeLimit => "time limit",
-                StopReason::Observer => "stopped by the observer",
-            };
-            if note.is_empty() {
-                format!("pass {pass} ended: {why}")
-            } else {
-                format!("pass {pass} ended: {why} ({note})")
-            }
-        }
-        Event::NodeCreated { node, kind, pose } => {
-            let p = pose.position_m;
-            format!(
-                "node {node} created ({kind:?}) at ({:.4}, {:.4}, {:.4}) m",
-                p.x, p.y, p.z
-            )
-        }
-        Event::EdgeFitted { from, to, length_m } => {
-            format!("edge {from} -> {to} fitted ({length_m:.4} m)")
-        }
-        Event::EpisodeFinished {
-            run,
-            episode,
-            steps,
-            success,
-            reward,
-        } => format!(
-            "run {run} episode {episode} finished: {steps} steps, {}, return {reward}",
-            if *success {
-                "goal reached"
-            } else {
-                "goal not reached"
-            }
-        ),
-        Event::PolicyUpdate { update, value } => format!("policy update {update}: {value}"),
-        Event::Message(m) => (*m).to_string(),
-    }
-}
-
 impl Recorder for McapRecorder {
     fn wants_samples(&self) -> bool {
         true
@@ -905,14 +854,23 @@ impl Recorder for McapRecorder {
     }
 
     fn event(&mut self, stamp: Stamp, event: &Event<'_>) {
-        if let Event::PassEnded { note, .. } = event {
-            self.flush_pass(stamp.time_s, note.starts_with("route replay"));
-            self.passes += 1;
+        match event {
+            Event::PassEnded { note, .. } => {
+                self.flush_pass(stamp.time_s, note.starts_with("route replay"));
+                self.passes += 1;
+            }
+            // The robot jumps back to the start: end the path drawn so far.
+            Event::PlantReset => {
+                self.flush_pass(stamp.time_s, false);
+                self.passes += 1;
+            }
+            _ => {}
         }
         let value = json!({
             "timestamp": time_json(stamp.time_s),
-            "level": 2,
-            "message": event_text(event),
+            // foxglove.Log levels: 2 INFO, 3 WARNING.
+            "level": if event.is_warning() { 3 } else { 2 },
+            "message": event.text(),
             "name": "contex",
             "file": "",
             "line": 0,

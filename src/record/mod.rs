@@ -21,7 +21,7 @@ mod mcap;
 
 pub use self::feed::{Clock, Feed, Recording};
 pub use self::import::{read_pose_stream, ImportError, PoseStream, PoseStreamEncoding};
-pub use self::mcap::{event_text, McapRecorder, SCALAR_SCHEMA, SCHEMAS, WRENCHES_SCHEMA};
+pub use self::mcap::{McapRecorder, SCALAR_SCHEMA, SCHEMAS, WRENCHES_SCHEMA};
 
 use crate::control::{PathSample, StopReason};
 use crate::graph::{NodeId, TaskGraph};
@@ -30,7 +30,9 @@ use crate::spec::{Direction, NodeKind, Probe};
 use crate::world::schema::WorldDef;
 
 mod rerun;
+mod tap;
 pub use self::rerun::{RerunOptions, RerunRecorder};
+pub use self::tap::{Tap, TappedPlant};
 
 /// When a record happened.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -103,8 +105,78 @@ pub enum Event<'a> {
         /// Mean return or cost of the roll-outs the update used.
         value: f64,
     },
+    /// The plant was reset: the robot is back at the start of a new episode or trial (the
+    /// path drawn so far ends here and does not join the next one).
+    PlantReset,
     /// Free text.
     Message(&'a str),
+}
+
+impl Event<'_> {
+    /// The event as one line of text, as the sinks' event logs show it.
+    pub fn text(&self) -> String {
+        match self {
+            Event::PassStarted {
+                pass,
+                direction,
+                probe,
+            } => format!("pass {pass} started: direction {direction}, probe {probe}"),
+            Event::PassEnded { pass, reason, note } => {
+                let why = match reason {
+                    StopReason::NotPossible => "motion not possible",
+                    StopReason::Stalled => "motion cannot continue",
+                    StopReason::Goal => "goal reached",
+                    StopReason::TimeLimit => "time limit",
+                    StopReason::Observer => "stopped by the observer",
+                };
+                if note.is_empty() {
+                    format!("pass {pass} ended: {why}")
+                } else {
+                    format!("pass {pass} ended: {why} ({note})")
+                }
+            }
+            Event::NodeCreated { node, kind, pose } => {
+                let p = pose.position_m;
+                format!(
+                    "node {node} created ({kind:?}) at ({:.4}, {:.4}, {:.4}) m",
+                    p.x, p.y, p.z
+                )
+            }
+            Event::EdgeFitted { from, to, length_m } => {
+                format!("edge {from} -> {to} fitted ({length_m:.4} m)")
+            }
+            Event::EpisodeFinished {
+                run,
+                episode,
+                steps,
+                success,
+                reward,
+            } => format!(
+                "run {run} episode {episode} finished: {steps} steps, {}, return {reward:.4}",
+                if *success {
+                    "goal reached"
+                } else {
+                    "goal not reached"
+                }
+            ),
+            Event::PolicyUpdate { update, value } => format!("policy update {update}: {value:.4}"),
+            Event::PlantReset => "plant reset: back at the start".to_string(),
+            Event::Message(m) => (*m).to_string(),
+        }
+    }
+
+    /// Whether a log should show the event as a warning (an episode that missed its goal,
+    /// a pass cut by the time limit).
+    pub fn is_warning(&self) -> bool {
+        matches!(
+            self,
+            Event::EpisodeFinished { success: false, .. }
+                | Event::PassEnded {
+                    reason: StopReason::TimeLimit,
+                    ..
+                }
+        )
+    }
 }
 
 /// A sink for everything contex can record. Every method has an empty default.

@@ -79,7 +79,9 @@ pub(crate) fn kind_rgb(kind: NodeKind) -> [u8; 3] {
         "orange" => [255, 165, 0],
         "lightblue" => [173, 216, 230],
         "green" => [0, 128, 0],
-        _ => [255, 255, 255],
+        // Fig. 1's white, as a light grey that stays visible on the graph view's white
+        // background.
+        _ => [190, 190, 190],
     }
 }
 
@@ -173,16 +175,24 @@ mod sdk {
             // Probe that the directory takes files, so a bad path fails here with the OS's word
             // rather than on the SDK's writer thread.
             std::fs::File::create(&tmp).map_err(|e| err(e.to_string()))?;
-            let blueprint = Blueprint::new(Horizontal::new([
-                ContainerLike::from(Vertical::new([
-                    Spatial3DView::new("world").with_origin("world").into(),
-                    TimeSeriesView::new("scalars").with_origin("scalars").into(),
-                ])),
-                ContainerLike::from(Vertical::new([
-                    GraphView::new("task graph").with_origin("graph").into(),
-                    TextLogView::new("events").with_origin("events").into(),
-                ])),
-            ]))
+            // The world large on the left, the scalars under it; the task graph and the
+            // event log on the right.
+            let blueprint = Blueprint::new(
+                Horizontal::new([
+                    ContainerLike::from(
+                        Vertical::new([
+                            Spatial3DView::new("world").with_origin("world").into(),
+                            TimeSeriesView::new("scalars").with_origin("scalars").into(),
+                        ])
+                        .with_row_shares([3.0, 1.0]),
+                    ),
+                    ContainerLike::from(Vertical::new([
+                        GraphView::new("task graph").with_origin("graph").into(),
+                        TextLogView::new("events").with_origin("events").into(),
+                    ])),
+                ])
+                .with_column_shares([2.0, 1.0]),
+            )
             .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
             .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
             .with_time_panel(
@@ -203,7 +213,10 @@ mod sdk {
             let builder = if env_off {
                 builder
             } else {
-                builder.with_default_blueprint(blueprint)
+                // Active, not only default: a viewer that opens the file lays it out this way
+                // at once (a default blueprint loses to the layout the viewer guessed while
+                // the first data streamed in).
+                builder.with_blueprint(blueprint)
             };
             let rec = builder.save(&tmp).map_err(|e| {
                 let _ = std::fs::remove_file(&tmp);
@@ -332,7 +345,7 @@ mod sdk {
                     let _ = rec.log_static(
                         "world/walls",
                         &LineStrips3D::new(walls.iter().map(|[a, b]| [to_world(*a), to_world(*b)]))
-                            .with_colors([Color::from_rgb(235, 235, 225)])
+                            .with_colors([Color::from_rgb(120, 120, 130)])
                             .with_radii([Radius::new_ui_points(1.5)]),
                     );
                     let plane = |p: &[f64]| {
@@ -382,7 +395,7 @@ mod sdk {
                     );
                     let _ = rec.log_static(
                         "world/joints/links",
-                        &LineStrips3D::new([links]).with_colors([Color::from_rgb(235, 235, 225)]),
+                        &LineStrips3D::new([links]).with_colors([Color::from_rgb(120, 120, 130)]),
                     );
                 }
             }
@@ -466,14 +479,16 @@ mod sdk {
         }
 
         fn event(&mut self, stamp: Stamp, event: &Event<'_>) {
-            if let Event::PassStarted { pass, .. } = event {
-                // A new pass may start elsewhere (discovery resets the plant): do not join it to
-                // the last one.
+            if let Event::PassStarted { .. } | Event::PlantReset = event {
+                // A new pass may start elsewhere (discovery resets the plant), and a reset
+                // jumps back to the start: do not join the path to the last one.
                 self.flush_chunk();
                 self.strip.clear();
                 // Chunks are numbered over the whole recording, so a pass number that comes
                 // again (passes of the next episode) does not overwrite earlier chunks.
-                self.pass = *pass;
+                if let Event::PassStarted { pass, .. } = event {
+                    self.pass = *pass;
+                }
                 self.samples_in_pass = 0;
                 self.last = None;
             }
@@ -482,57 +497,12 @@ mod sdk {
             }
             let Some(rec) = &self.rec else { return };
             Self::set_time(rec, stamp);
-            let (level, text) = match event {
-                Event::PassStarted {
-                    pass,
-                    direction,
-                    probe,
-                } => (
-                    TextLogLevel::INFO,
-                    format!("pass {pass} started: direction {direction}, probe {probe}"),
-                ),
-                Event::PassEnded { pass, reason, note } => (
-                    TextLogLevel::INFO,
-                    if note.is_empty() {
-                        format!("pass {pass} ended: {reason:?}")
-                    } else {
-                        format!("pass {pass} ended: {reason:?} ({note})")
-                    },
-                ),
-                Event::NodeCreated { node, kind, pose } => (
-                    TextLogLevel::INFO,
-                    format!(
-                        "node {node} created: {kind:?} at ({:.3}, {:.3}, {:.3}) m",
-                        pose.position_m.x, pose.position_m.y, pose.position_m.z
-                    ),
-                ),
-                Event::EdgeFitted { from, to, length_m } => (
-                    TextLogLevel::INFO,
-                    format!("edge {from} -> {to} fitted: {length_m:.3} m"),
-                ),
-                Event::EpisodeFinished {
-                    run,
-                    episode,
-                    steps,
-                    success,
-                    reward,
-                } => (
-                    if *success {
-                        TextLogLevel::INFO
-                    } else {
-                        TextLogLevel::WARN
-                    },
-                    format!(
-                        "run {run} episode {episode}: {steps} steps, {}, return {reward:.3}",
-                        if *success { "goal" } else { "no goal" }
-                    ),
-                ),
-                Event::PolicyUpdate { update, value } => (
-                    TextLogLevel::INFO,
-                    format!("policy update {update}: {value:.4}"),
-                ),
-                Event::Message(m) => (TextLogLevel::INFO, (*m).to_string()),
+            let level = if event.is_warning() {
+                TextLogLevel::WARN
+            } else {
+                TextLogLevel::INFO
             };
+            let text = event.text();
             let _ = rec.log("events", &TextLog::new(text).with_level(level));
             if let Event::NodeCreated { node, kind, pose } = event {
                 match self.nodes.iter_mut().find(|n| n.0 == *node) {
@@ -983,6 +953,6 @@ mod tests {
     fn node_colours_follow_fig_1() {
         assert_eq!(kind_rgb(NodeKind::Start), [255, 255, 0]);
         assert_eq!(kind_rgb(NodeKind::Target), [0, 128, 0]);
-        assert_eq!(kind_rgb(NodeKind::Degree0), [255, 255, 255]);
+        assert_eq!(kind_rgb(NodeKind::Degree0), [190, 190, 190]);
     }
 }

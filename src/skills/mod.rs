@@ -50,8 +50,9 @@ pub use reinforce::{
     Baseline, Eligibility, NoisyPolicy, Reinforce, ReinforceConfig, ReinforceUpdate,
 };
 pub use skill_file::{
-    cutting_rollout, door_rollout, run_skill, train, EpisodeReport, LearnerSpec, SkillCost,
-    SkillFile, SkillFileError, SkillPlant, SkillTask, TrainError, TrainResult, WorldSource,
+    cutting_rollout, door_rollout, run_skill, train, train_recorded, EpisodeReport, LearnerSpec,
+    SkillCost, SkillFile, SkillFileError, SkillPlant, SkillTask, TrainError, TrainResult,
+    WorldSource,
 };
 pub use tff::{
     Condition, ForceProfile, SafetyLimits, SafetyViolation, SetPoint, SpecError, StepObserver,

@@ -25,6 +25,7 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::math::Wrench;
+use crate::record::{Tap, TappedPlant};
 use crate::world::{
     parse_cutting_world, parse_world, resolve_cutting_world, resolve_world, CuttingSim,
     Measurement, Plant, PlantError, Sim,
@@ -579,9 +580,20 @@ pub fn train(
     rng: &mut dyn RngCore,
     progress: &mut dyn FnMut(&EpisodeReport),
 ) -> Result<TrainResult, TrainError> {
+    train_recorded(skill, rng, progress, &Tap::off())
+}
+
+/// [`train`], recording the motion of every roll-out (training and noiseless evaluation)
+/// into `tap`. What is learned does not depend on the tap.
+pub fn train_recorded(
+    skill: &SkillFile,
+    rng: &mut dyn RngCore,
+    progress: &mut dyn FnMut(&EpisodeReport),
+    tap: &Tap,
+) -> Result<TrainResult, TrainError> {
     let world = WorldSource::resolve(&skill.world)?;
-    let mut plant = world.plant(rng.next_u64());
-    let mut eval_plant = world.plant(rng.next_u64());
+    let mut plant = TappedPlant::new(world.plant(rng.next_u64()), tap.clone());
+    let mut eval_plant = TappedPlant::new(world.plant(rng.next_u64()), tap.clone());
     match (&skill.task, &skill.learner, &skill.cost) {
         (SkillTask::Tff(t), LearnerSpec::Power { .. }, SkillCost::Cutting(r)) => {
             match t.policy.build()? {

@@ -1,0 +1,300 @@
+//! Recording from code that cannot pass a `&mut` recorder down: learning and skill training
+//! build their plants inside, one per run or trial, and report episodes through callbacks.
+//!
+//! A [`Tap`] is a cheap, clonable handle on one recorder together with its timeline. The
+//! plant wrapper [`TappedPlant`] records every control period of the plant it wraps (TCP
+//! pose, measured and commanded wrench) and every reset; whoever reports episodes records
+//! through another clone of the same tap ([`Tap::event`], [`Tap::scalar`],
+//! [`Tap::set_episode`]). All clones share one timeline: robot time advances by the control
+//! period of every step of every tapped plant and never goes back, across resets and runs.
+//!
+//! [`Tap::off`] records nothing; a [`TappedPlant`] on it costs one branch per step and
+//! allocates nothing. The tap is single-threaded (`Rc`), like the control loop.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use super::{Event, RecordError, Recorder, Stamp};
+use crate::control::PathSample;
+use crate::graph::TaskGraph;
+use crate::math::Wrench;
+use crate::world::schema::WorldDef;
+use crate::world::{Measurement, Plant, PlantError};
+
+struct Inner {
+    recorder: Box<dyn Recorder>,
+    stamp: Stamp,
+    samples: bool,
+}
+
+/// A shared handle on one recorder and its timeline (see the [module](self) documentation).
+#[derive(Clone, Default)]
+pub struct Tap(Option<Rc<RefCell<Inner>>>);
+
+impl std::fmt::Debug for Tap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Tap")
+            .field("on", &self.is_on())
+            .field("now", &self.now())
+            .finish()
+    }
+}
+
+impl Tap {
+    /// A tap that records nothing.
+    pub fn off() -> Tap {
+        Tap(None)
+    }
+
+    /// A tap into `recorder`, whose timeline continues from `start` (e.g. where the
+    /// discovery recorded before it ended).
+    pub fn new(recorder: Box<dyn Recorder>, start: Stamp) -> Tap {
+        let samples = recorder.wants_samples();
+        Tap(Some(Rc::new(RefCell::new(Inner {
+            recorder,
+            stamp: start,
+            samples,
+        }))))
+    }
+
+    /// Whether anything is recorded.
+    pub fn is_on(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// The latest stamp (the default stamp when off).
+    pub fn now(&self) -> Stamp {
+        self.0
+            .as_ref()
+            .map_or(Stamp::default(), |i| i.borrow().stamp)
+    }
+
+    /// Stamps from now on carry `episode` (a learning episode or skill update).
+    pub fn set_episode(&self, episode: Option<u64>) {
+        if let Some(i) = &self.0 {
+            i.borrow_mut().stamp.episode = episode;
+        }
+    }
+
+    /// Record `event` now.
+    pub fn event(&self, event: &Event<'_>) {
+        if let Some(i) = &self.0 {
+            let mut i = i.borrow_mut();
+            let stamp = i.stamp;
+            i.recorder.event(stamp, event);
+        }
+    }
+
+    /// Record a scalar now.
+    pub fn scalar(&self, name: &'static str, value: f64) {
+        if let Some(i) = &self.0 {
+            let mut i = i.borrow_mut();
+            let stamp = i.stamp;
+            i.recorder.scalar(stamp, name, value);
+        }
+    }
+
+    /// Record the task graph now, if the recorder wants graphs.
+    pub fn graph(&self, graph: &TaskGraph) {
+        if let Some(i) = &self.0 {
+            let mut i = i.borrow_mut();
+            if i.recorder.wants_graph() {
+                let stamp = i.stamp;
+                i.recorder.graph(stamp, graph);
+            }
+        }
+    }
+
+    /// Record the world's geometry.
+    pub fn world(&self, world: &WorldDef) {
+        if let Some(i) = &self.0 {
+            i.borrow_mut().recorder.world(world);
+        }
+    }
+
+    /// Finish the recorder (once; later calls and an off tap do nothing). Clones still held
+    /// elsewhere keep recording into a finished recorder, which sinks ignore.
+    pub fn finish(&self) -> Result<(), RecordError> {
+        match &self.0 {
+            Some(i) => i.borrow_mut().recorder.finish(),
+            None => Ok(()),
+        }
+    }
+
+    /// One control period of `period_s` elapsed on a tapped plant: advance the timeline and
+    /// record the sample that `fill` builds (called only when samples are wanted).
+    fn step(&self, period_s: f64, fill: impl FnOnce(&mut PathSample)) {
+        if let Some(i) = &self.0 {
+            let mut i = i.borrow_mut();
+            i.stamp.time_s += period_s;
+            i.stamp.step += 1;
+            if i.samples {
+                let mut s = PathSample::default();
+                fill(&mut s);
+                let stamp = i.stamp;
+                i.recorder.sample(stamp, &s);
+            }
+        }
+    }
+}
+
+/// A [`Plant`] that records what it does into a [`Tap`]: per control period a sample with
+/// the measured TCP pose and wrench and the commanded wrench (the FS frame and probing
+/// wrench are the controller's and stay zero; the set-point is shown at the measured pose),
+/// and [`Event::PlantReset`] at every reset. The plant's behaviour is unchanged.
+#[derive(Debug)]
+pub struct TappedPlant<P> {
+    plant: P,
+    tap: Tap,
+}
+
+impl<P: Plant> TappedPlant<P> {
+    /// Wrap `plant`.
+    pub fn new(plant: P, tap: Tap) -> TappedPlant<P> {
+        TappedPlant { plant, tap }
+    }
+
+    /// The wrapped plant.
+    pub fn inner(&self) -> &P {
+        &self.plant
+    }
+
+    /// The wrapped plant, mutably.
+    pub fn inner_mut(&mut self) -> &mut P {
+        &mut self.plant
+    }
+
+    /// Unwrap.
+    pub fn into_inner(self) -> P {
+        self.plant
+    }
+}
+
+impl<P: Plant> Plant for TappedPlant<P> {
+    fn step(&mut self, command: &Wrench) -> Result<Measurement, PlantError> {
+        let m = self.plant.step(command)?;
+        self.tap.step(self.plant.control_period_s(), |s| {
+            s.time_s = m.time_s;
+            s.pose = m.pose;
+            s.wrench = m.wrench;
+            s.command = *command;
+            s.setpoint = m.pose;
+        });
+        Ok(m)
+    }
+
+    fn measurement(&self) -> Measurement {
+        self.plant.measurement()
+    }
+
+    fn control_period_s(&self) -> f64 {
+        self.plant.control_period_s()
+    }
+
+    fn reset(&mut self) -> Result<Measurement, PlantError> {
+        let m = self.plant.reset()?;
+        self.tap.event(&Event::PlantReset);
+        Ok(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::PathSample;
+
+    /// Counts what it is told.
+    #[derive(Default)]
+    struct Log {
+        samples: Vec<(Stamp, PathSample)>,
+        events: Vec<String>,
+    }
+    struct Shared(Rc<RefCell<Log>>);
+    impl Recorder for Shared {
+        fn wants_samples(&self) -> bool {
+            true
+        }
+        fn sample(&mut self, stamp: Stamp, sample: &PathSample) {
+            self.0.borrow_mut().samples.push((stamp, *sample));
+        }
+        fn event(&mut self, stamp: Stamp, event: &Event<'_>) {
+            self.0
+                .borrow_mut()
+                .events
+                .push(format!("{:.3} {}", stamp.time_s, event.text()));
+        }
+    }
+
+    /// A plant that moves 1 mm along x per step and is back at 0 after a reset.
+    struct Slide(Measurement);
+    impl Plant for Slide {
+        fn step(&mut self, _: &Wrench) -> Result<Measurement, PlantError> {
+            self.0.time_s += 0.002;
+            self.0.pose.position_m.x += 0.001;
+            Ok(self.0)
+        }
+        fn measurement(&self) -> Measurement {
+            self.0
+        }
+        fn control_period_s(&self) -> f64 {
+            0.002
+        }
+        fn reset(&mut self) -> Result<Measurement, PlantError> {
+            self.0 = Measurement::default();
+            Ok(self.0)
+        }
+    }
+
+    #[test]
+    fn timeline_runs_on_across_resets_and_plants() {
+        let log = Rc::new(RefCell::new(Log::default()));
+        let start = Stamp {
+            time_s: 10.0,
+            step: 100,
+            episode: None,
+        };
+        let tap = Tap::new(Box::new(Shared(log.clone())), start);
+        let mut a = TappedPlant::new(Slide(Measurement::default()), tap.clone());
+        let mut b = TappedPlant::new(Slide(Measurement::default()), tap.clone());
+        let push = Wrench {
+            force_n: crate::math::Vec3::new(1.0, 0.0, 0.0),
+            ..Wrench::ZERO
+        };
+        for _ in 0..3 {
+            a.step(&push).unwrap();
+        }
+        a.reset().unwrap();
+        tap.set_episode(Some(1));
+        b.step(&push).unwrap();
+        tap.event(&Event::Message("done"));
+
+        let log = log.borrow();
+        let times: Vec<f64> = log.samples.iter().map(|s| s.0.time_s).collect();
+        let expect = [10.002, 10.004, 10.006, 10.008];
+        assert_eq!(times.len(), 4);
+        for (t, e) in times.iter().zip(expect) {
+            assert!((t - e).abs() < 1e-12, "{times:?}");
+        }
+        let steps: Vec<u64> = log.samples.iter().map(|s| s.0.step).collect();
+        assert_eq!(steps, [101, 102, 103, 104]);
+        assert_eq!(log.samples[3].0.episode, Some(1));
+        // The sample carries what the plant measured and what was commanded.
+        assert!((log.samples[2].1.pose.position_m.x - 0.003).abs() < 1e-12);
+        assert_eq!(log.samples[2].1.command, push);
+        assert_eq!(
+            log.events,
+            ["10.006 plant reset: back at the start", "10.008 done"]
+        );
+    }
+
+    #[test]
+    fn an_off_tap_changes_nothing() {
+        let tap = Tap::off();
+        let mut p = TappedPlant::new(Slide(Measurement::default()), tap.clone());
+        let m = p.step(&Wrench::ZERO).unwrap();
+        assert!((m.pose.position_m.x - 0.001).abs() < 1e-12);
+        assert_eq!(tap.now(), Stamp::default());
+        assert!(!tap.is_on());
+        tap.finish().unwrap();
+    }
+}

@@ -51,8 +51,8 @@ pub use reinforce::{
 };
 pub use skill_file::{
     builtin_skill, builtin_skill_names, cutting_rollout, door_rollout, run_skill, train, train_on,
-    EpisodeReport, LearnerSpec, SkillCost, SkillFile, SkillFileError, SkillPlant, SkillTask,
-    TrainError, TrainResult, WorldSource,
+    train_recorded, EpisodeReport, LearnerSpec, SkillCost, SkillFile, SkillFileError, SkillPlant,
+    SkillTask, TrainError, TrainResult, WorldSource,
 };
 pub use tff::{
     Condition, ForceProfile, SafetyLimits, SafetyViolation, SetPoint, SpecError, StepObserver,

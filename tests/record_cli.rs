@@ -314,3 +314,104 @@ fn decimate_zero_is_a_usage_error() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--decimate"));
 }
+
+/// The `rerun` command of the Python `rerun-sdk` package, if it is on `PATH` (`.ci/run`
+/// installs it).
+fn rerun_cli() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("rerun"))
+        .find(|p| p.is_file())
+}
+
+/// `rerun mcap check` (Rerun's own MCAP reader) finds no structural or timeline issue in a
+/// `contex run` recording: discovery, learning episodes and the final walk on one timeline.
+#[test]
+fn rerun_mcap_check_accepts_a_run_recording() {
+    let Some(cli) = rerun_cli() else {
+        eprintln!("skipped: no `rerun` on PATH (pip install rerun-sdk==0.36.3)");
+        return;
+    };
+    let mcap = scratch("checked.mcap");
+    let o = contex(&[
+        "run",
+        "maze",
+        "--runs",
+        "1",
+        "--episodes",
+        "2",
+        "--quiet",
+        "--mcap",
+        mcap.to_str().unwrap(),
+        "--decimate",
+        "10",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let check = Command::new(cli)
+        .args(["mcap", "check"])
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        check.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    // One status row per topic; every one `ok`.
+    let rows: Vec<&str> = text.lines().filter(|l| l.contains(" /")).collect();
+    assert!(rows.len() >= 10, "{text}");
+    assert!(
+        rows.iter().all(|l| l.trim_start().starts_with("ok")),
+        "{text}"
+    );
+    assert!(
+        rows.iter().any(|l| l.contains("/scalar/learn/return")),
+        "{text}"
+    );
+}
+
+/// A `contex run` Rerun recording passes `rerun rrd verify` and holds the learning series
+/// and the robot's path.
+#[cfg(feature = "rerun")]
+#[test]
+fn a_run_rrd_verifies_with_rerun() {
+    let Some(cli) = rerun_cli() else {
+        eprintln!("skipped: no `rerun` on PATH (pip install rerun-sdk==0.36.3)");
+        return;
+    };
+    let rrd = scratch("run.rrd");
+    let o = contex(&[
+        "run",
+        "maze",
+        "--runs",
+        "1",
+        "--episodes",
+        "2",
+        "--quiet",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--decimate",
+        "10",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let verify = Command::new(&cli)
+        .args(["rrd", "verify"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        verify.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&verify.stdout),
+        String::from_utf8_lossy(&verify.stderr)
+    );
+    let print = Command::new(&cli)
+        .args(["rrd", "print"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&print.stdout);
+    assert!(text.contains("/scalars/learn/return"), "no learning series");
+    assert!(text.contains("/world/path/"), "no path");
+}

@@ -2,8 +2,8 @@
 //! build their plants inside, one per run or trial, and report episodes through callbacks.
 //!
 //! A [`Tap`] is a cheap, clonable handle on one recorder together with its timeline. The
-//! plant wrapper [`TappedPlant`] records every control period of the plant it wraps (TCP
-//! pose, measured and commanded wrench) and every reset; whoever reports episodes records
+//! plant wrapper [`TappedPlant`] records the plant it wraps at the CSF controller's sample
+//! rate (TCP pose, measured and commanded wrench) and every reset; whoever reports episodes records
 //! through another clone of the same tap ([`Tap::event`], [`Tap::scalar`],
 //! [`Tap::set_episode`]). All clones share one timeline: robot time advances by the control
 //! period of every step of every tapped plant and never goes back, across resets and runs.
@@ -25,7 +25,12 @@ struct Inner {
     recorder: Box<dyn Recorder>,
     stamp: Stamp,
     samples: bool,
+    sample_period_s: f64,
 }
+
+/// The sample period of a tap unless set otherwise: the CSF controller's default
+/// (`tangent.sample_period_s`), so plant-level samples come at the rate discovery records.
+pub const DEFAULT_SAMPLE_PERIOD_S: f64 = 0.01;
 
 /// A shared handle on one recorder and its timeline (see the [module](self) documentation).
 #[derive(Clone, Default)]
@@ -54,7 +59,29 @@ impl Tap {
             recorder,
             stamp: start,
             samples,
+            sample_period_s: DEFAULT_SAMPLE_PERIOD_S,
         }))))
+    }
+
+    /// Tapped plants record one sample per `period_s` of robot time (at least one per
+    /// control period); the timeline advances every control period regardless.
+    pub fn with_sample_period(self, period_s: f64) -> Tap {
+        if let Some(i) = &self.0 {
+            i.borrow_mut().sample_period_s = period_s.max(0.0);
+        }
+        self
+    }
+
+    /// Control periods of `control_period_s` per recorded sample.
+    fn steps_per_sample(&self, control_period_s: f64) -> u32 {
+        self.0.as_ref().map_or(1, |i| {
+            let r = (i.borrow().sample_period_s / control_period_s).round();
+            if r.is_finite() && r >= 1.0 {
+                r.min(f64::from(u32::MAX)) as u32
+            } else {
+                1
+            }
+        })
     }
 
     /// Whether anything is recorded.
@@ -121,14 +148,17 @@ impl Tap {
         }
     }
 
-    /// One control period of `period_s` elapsed on a tapped plant: advance the timeline and
-    /// record the sample that `fill` builds (called only when samples are wanted).
-    fn step(&self, period_s: f64, fill: impl FnOnce(&mut PathSample)) {
+    /// One control period of `period_s` elapsed on a tapped plant: advance the timeline and,
+    /// if `take`, record the sample that `fill` builds (called only when samples are wanted).
+    /// `step` counts recorded samples, as in discovery's timeline.
+    fn step(&self, period_s: f64, take: bool, fill: impl FnOnce(&mut PathSample)) {
         if let Some(i) = &self.0 {
             let mut i = i.borrow_mut();
             i.stamp.time_s += period_s;
-            i.stamp.step += 1;
-            if i.samples {
+            if take {
+                i.stamp.step += 1;
+            }
+            if take && i.samples {
                 let mut s = PathSample::default();
                 fill(&mut s);
                 let stamp = i.stamp;
@@ -138,20 +168,29 @@ impl Tap {
     }
 }
 
-/// A [`Plant`] that records what it does into a [`Tap`]: per control period a sample with
-/// the measured TCP pose and wrench and the commanded wrench (the FS frame and probing
-/// wrench are the controller's and stay zero; the set-point is shown at the measured pose),
-/// and [`Event::PlantReset`] at every reset. The plant's behaviour is unchanged.
+/// A [`Plant`] that records what it does into a [`Tap`]: one sample per sample period of
+/// the tap ([`Tap::with_sample_period`], 10 ms by default) with the measured TCP pose and
+/// wrench and the commanded wrench (the FS frame and probing wrench are the controller's
+/// and stay zero; the set-point is shown at the measured pose), and [`Event::PlantReset`]
+/// at every reset. The plant's behaviour is unchanged.
 #[derive(Debug)]
 pub struct TappedPlant<P> {
     plant: P,
     tap: Tap,
+    every: u32,
+    count: u32,
 }
 
 impl<P: Plant> TappedPlant<P> {
     /// Wrap `plant`.
     pub fn new(plant: P, tap: Tap) -> TappedPlant<P> {
-        TappedPlant { plant, tap }
+        let every = tap.steps_per_sample(plant.control_period_s());
+        TappedPlant {
+            plant,
+            tap,
+            every,
+            count: 0,
+        }
     }
 
     /// The wrapped plant.
@@ -173,7 +212,12 @@ impl<P: Plant> TappedPlant<P> {
 impl<P: Plant> Plant for TappedPlant<P> {
     fn step(&mut self, command: &Wrench) -> Result<Measurement, PlantError> {
         let m = self.plant.step(command)?;
-        self.tap.step(self.plant.control_period_s(), |s| {
+        self.count += 1;
+        let take = self.count >= self.every;
+        if take {
+            self.count = 0;
+        }
+        self.tap.step(self.plant.control_period_s(), take, |s| {
             s.time_s = m.time_s;
             s.pose = m.pose;
             s.wrench = m.wrench;
@@ -193,6 +237,7 @@ impl<P: Plant> Plant for TappedPlant<P> {
 
     fn reset(&mut self) -> Result<Measurement, PlantError> {
         let m = self.plant.reset()?;
+        self.count = 0;
         self.tap.event(&Event::PlantReset);
         Ok(m)
     }
@@ -253,7 +298,8 @@ mod tests {
             step: 100,
             episode: None,
         };
-        let tap = Tap::new(Box::new(Shared(log.clone())), start);
+        // A sample every control period (2 ms).
+        let tap = Tap::new(Box::new(Shared(log.clone())), start).with_sample_period(0.0);
         let mut a = TappedPlant::new(Slide(Measurement::default()), tap.clone());
         let mut b = TappedPlant::new(Slide(Measurement::default()), tap.clone());
         let push = Wrench {
@@ -285,6 +331,26 @@ mod tests {
             log.events,
             ["10.006 plant reset: back at the start", "10.008 done"]
         );
+    }
+
+    #[test]
+    fn samples_come_once_per_sample_period_and_time_every_step() {
+        let log = Rc::new(RefCell::new(Log::default()));
+        // 10 ms at a 2 ms control period: one sample in five steps.
+        let tap = Tap::new(Box::new(Shared(log.clone())), Stamp::default());
+        let mut p = TappedPlant::new(Slide(Measurement::default()), tap.clone());
+        for _ in 0..12 {
+            p.step(&Wrench::ZERO).unwrap();
+        }
+        let log = log.borrow();
+        let xs: Vec<f64> = log.samples.iter().map(|s| s.1.pose.position_m.x).collect();
+        assert_eq!(xs.len(), 2, "{xs:?}");
+        assert!(
+            (xs[0] - 0.005).abs() < 1e-12 && (xs[1] - 0.010).abs() < 1e-12,
+            "{xs:?}"
+        );
+        assert!((tap.now().time_s - 0.024).abs() < 1e-12);
+        assert_eq!(tap.now().step, 2);
     }
 
     #[test]

@@ -196,7 +196,44 @@ fn random_maze_sweep() {
     }
 }
 
-/// The passes of one sweep case, for diagnosis (`CASE=k`).
+/// Mazes with loops of every size from 2x2 to 8x8 (`k` in 0..49: `2 + k % 7` columns,
+/// `2 + k / 7 % 7` rows, generator and noise seed `k + SEED0`), for a success rate over sizes
+/// (`SEED0`, `N` and `LOOPS` from the environment; defaults 0, 49 and 0.5).
+#[test]
+#[ignore = "a measurement, not a check: prints the success rate"]
+fn loops_size_sweep() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (seed0, n, loops) = (env("SEED0", 0.0) as u64, env("N", 49.0) as usize, env("LOOPS", 0.5));
+    let mut ok = 0;
+    let mut failures = Vec::new();
+    for k in 0..n {
+        let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
+        let world = generate_maze(&MazeSpec {
+            cols,
+            rows,
+            seed,
+            loops,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        match discover_and_compare(&world, seed) {
+            Ok(_) => ok += 1,
+            Err(e) => failures.push(format!("{cols}x{rows} seed {seed}: {e}")),
+        }
+    }
+    eprintln!("{ok}/{n} mazes (loops {loops}) discovered exactly");
+    for f in &failures {
+        eprintln!("  {f}");
+    }
+}
+
+/// The passes of one sweep case, for diagnosis (`CASE=k`; `COLS`, `ROWS`, `LOOPS` override the
+/// case's size and loop fraction).
 #[test]
 #[ignore = "a diagnosis aid: prints the passes of one sweep case"]
 fn diagnose_sweep_case() {
@@ -204,10 +241,11 @@ fn diagnose_sweep_case() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
     let (cols, rows, loops) = (
-        2 + k % 3,
-        2 + (k / 3) % 3,
-        if k % 2 == 0 { 0.0 } else { 0.5 },
+        env("COLS").map_or(2 + k % 3, |v| v as usize),
+        env("ROWS").map_or(2 + (k / 3) % 3, |v| v as usize),
+        env("LOOPS").unwrap_or(if k % 2 == 0 { 0.0 } else { 0.5 }),
     );
     let world = generate_maze(&MazeSpec {
         cols,

@@ -475,6 +475,13 @@ struct Approach {
     best_m: f64,
 }
 
+/// Largest angle between an earlier sample's tangent and a search direction for the sample to
+/// count as moving along that direction's corridor ([`PathIndex::corridor_start`]).
+const CORRIDOR_MAX_ANGLE_RAD: f64 = 0.35;
+/// Contact force across a corridor above which a sample counts as pressed against its wall,
+/// in N (the probing force is 7 N).
+const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -514,11 +521,13 @@ fn ahead_along_tangent(s: &PathSample, target: &Pose, lever_m: f64) -> Option<f6
     (dp.norm() >= da).then(|| dp.dot(&s.frame.t))
 }
 
-/// Earlier path samples, hashed on a grid of the path tolerance for fast "on an earlier path".
+/// Earlier path samples, hashed on a grid of the path tolerance for fast "on an earlier path",
+/// each with the translational tangent it was moving along and the measured contact force
+/// (zero where unknown).
 #[derive(Default)]
 struct PathIndex {
     cell_m: f64,
-    cells: HashMap<[i64; 3], Vec<Pose>>,
+    cells: HashMap<[i64; 3], Vec<(Pose, Vec3, Vec3)>>,
 }
 
 impl PathIndex {
@@ -530,9 +539,59 @@ impl PathIndex {
         ]
     }
 
-    fn insert(&mut self, pose: &Pose) {
+    fn insert(&mut self, pose: &Pose, tangent: Vec3, force_n: Vec3) {
         let k = self.key(&pose.position_m);
-        self.cells.entry(k).or_default().push(*pose);
+        self.cells.entry(k).or_default().push((*pose, tangent, force_n));
+    }
+
+    /// A start inside the corridor that leaves `place` along the unit vector `d`: of the
+    /// earlier samples that moved along ±`d` (tangent within [`CORRIDOR_MAX_ANGLE_RAD`]), lie
+    /// at least `min_ahead_m` and less than `max_ahead_m` ahead of the place along `d` and
+    /// within `max_lateral_m` of its line, the one nearest to the place along `d`, moved by
+    /// `off_wall_m` away from the wall it was pressed against (along the part of its measured
+    /// contact force across `d`, if that is at least [`CORRIDOR_MIN_CONTACT_N`]).
+    fn corridor_start(
+        &self,
+        place: &Pose,
+        d: &Vec3,
+        min_ahead_m: f64,
+        max_ahead_m: f64,
+        max_lateral_m: f64,
+        off_wall_m: f64,
+    ) -> Option<Pose> {
+        let reach = max_ahead_m.max(max_lateral_m);
+        let lo = self.key(&(place.position_m - Vec3::repeat(reach)));
+        let hi = self.key(&(place.position_m + Vec3::repeat(reach)));
+        let cos_max = CORRIDOR_MAX_ANGLE_RAD.cos();
+        let mut best: Option<(f64, Pose)> = None;
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    for (q, t, f) in self.cells.get(&[x, y, z]).into_iter().flatten() {
+                        if t.dot(d).abs() < cos_max {
+                            continue;
+                        }
+                        let v = q.position_m - place.position_m;
+                        let ahead = v.dot(d);
+                        if ahead < min_ahead_m || ahead >= max_ahead_m {
+                            continue;
+                        }
+                        if (v - d * ahead).norm() > max_lateral_m {
+                            continue;
+                        }
+                        if best.is_none_or(|(b, _)| ahead < b) {
+                            let across = f - d * f.dot(d);
+                            let mut start = *q;
+                            if across.norm() >= CORRIDOR_MIN_CONTACT_N {
+                                start.position_m += across.normalize() * off_wall_m;
+                            }
+                            best = Some((ahead, start));
+                        }
+                    }
+                }
+            }
+        }
+        best.map(|(_, q)| q)
     }
 
     /// The earlier sample nearest to `pose` within one cell around it.
@@ -548,9 +607,9 @@ impl PathIndex {
                         .into_iter()
                         .flatten()
                     {
-                        let d = pose_distance(pose, q, lever_m);
+                        let d = pose_distance(pose, &q.0, lever_m);
                         if best.is_none_or(|(b, _)| d < b) {
-                            best = Some((d, *q));
+                            best = Some((d, q.0));
                         }
                     }
                 }
@@ -565,7 +624,7 @@ impl PathIndex {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(list) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if list.iter().any(|q| pose_distance(pose, q, lever_m) < tol_m) {
+                        if list.iter().any(|q| pose_distance(pose, &q.0, lever_m) < tol_m) {
                             return true;
                         }
                     }
@@ -643,6 +702,10 @@ struct Run<'a> {
     here: Option<usize>,
     /// Path length of every pass, in m (parallel to `d.passes`).
     pass_len: Vec<f64>,
+    /// The pose every pass was started from (settled onto), parallel to `d.passes`: its
+    /// node's place, or a start inside the corridor (see [`Run::corridor_start`]). A route
+    /// replay starts the pass from the same pose.
+    pass_start: Vec<Pose>,
     /// Where discovery is recorded (`()` for nowhere).
     feed: crate::record::Feed<&'a mut dyn crate::record::Recorder>,
     /// (nodes, passes) at the last recorded graph snapshot.
@@ -718,6 +781,7 @@ impl<'a> Run<'a> {
             recording_goals: true,
             here: Some(0),
             pass_len: Vec::new(),
+            pass_start: Vec::new(),
             feed: crate::record::Feed::new(recorder),
             recorded_size: (0, 0),
         })
@@ -867,7 +931,28 @@ impl<'a> Run<'a> {
                     self.here = None;
                 }
                 self.go_to(plant, node)?;
-                let status = self.explore_pair(plant, node, direction, probe)?;
+                let place = self.d.places[self.d.nodes[node].place].pose;
+                let mut status = self.explore_pair(plant, node, direction, probe, place)?;
+                if status == PairStatus::Impossible {
+                    let cs = self.corridor_start(node, direction);
+                    if std::env::var("DBG").is_ok() { eprintln!("node {node} {direction:?} {probe:?} impossible; corridor start {:?}", cs.map(|p| p.position_m)); }
+                    if let Some(start) = cs {
+                        // The place may sit a few mm beside the corridor's opening; an earlier
+                        // pass that moved along the corridor shows where it is.
+                        // Across first, at the place, then along the corridor: the straight way
+                        // from a place beside the opening would catch on its rim.
+                        self.go_to(plant, node)?;
+                        let (d, _) = direction.linear_angular();
+                        let v = start.position_m - place.position_m;
+                        let across = Pose {
+                            position_m: place.position_m + (v - d * v.dot(&d)),
+                            orientation: place.orientation,
+                        };
+                        self.settle(plant, &across)?;
+                        self.settle(plant, &start)?;
+                        status = self.explore_pair(plant, node, direction, probe, start)?;
+                    }
+                }
                 if status != PairStatus::Impossible || attempt >= self.cfg.attempts {
                     break status;
                 }
@@ -1059,17 +1144,12 @@ impl<'a> Run<'a> {
         self.recording_goals = false;
         let lever = self.lever_m;
         for &p in &route {
-            let (direction, probe, target, from) = {
+            let (direction, probe, target) = {
                 let pass = &self.d.passes[p];
-                (
-                    pass.direction,
-                    pass.probe,
-                    self.d.nodes[pass.to].place,
-                    self.d.nodes[pass.from].place,
-                )
+                (pass.direction, pass.probe, self.d.nodes[pass.to].place)
             };
-            // Every pass starts from its node's pose, when exploring and when replayed.
-            let from_pose = self.d.places[from].pose;
+            // Every pass starts from the pose it started from when exploring.
+            let from_pose = self.pass_start[p];
             self.settle(plant, &from_pose)?;
             let target_pose = self.d.places[target].pose;
             let start_pose = plant.measurement().pose;
@@ -1099,12 +1179,40 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
+    /// Where a pass from `node` in a translational `direction` may start inside the corridor
+    /// it leaves by, when the node's place sits beside the corridor's opening (a junction
+    /// place estimated from passes pressed against the walls is off the crossing by about
+    /// the groove's play, which can be more than the opening's half width): the earlier sample
+    /// nearest to the place that moved along the direction's axis at least a path tolerance
+    /// ahead of the place and within a path tolerance of its line, with the place's
+    /// orientation. `None` for a rotation or where no earlier pass moved along that corridor.
+    fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
+        if direction.coord.is_rotation() {
+            return None;
+        }
+        let (d, _) = direction.linear_angular();
+        let place = self.d.places[self.d.nodes[node].place].pose;
+        let path_tol = self.cfg.path_tolerance_m;
+        // The path tolerance is about three times a groove's play (see its default).
+        let off_wall_m = path_tol / 3.0;
+        let tol = self.cfg.node_tolerance_m;
+        self.index
+            .corridor_start(&place, &d, path_tol, tol, path_tol, off_wall_m)
+            .map(|q| Pose {
+                position_m: q.position_m,
+                orientation: place.orientation,
+            })
+    }
+
+    /// Explore one pair from `node`, the robot settled at `start` (the node's place or a
+    /// start inside the corridor).
     fn explore_pair(
         &mut self,
         plant: &mut impl Plant,
         node: usize,
         direction: Direction,
         probe: Probe,
+        start: Pose,
     ) -> Result<PairStatus, DiscoveryError> {
         let tol = self.cfg.node_tolerance_m;
         let path_tol = self.cfg.path_tolerance_m;
@@ -1137,7 +1245,7 @@ impl<'a> Run<'a> {
                 .is_some_and(|q| pose_distance(q, &s.pose, lever) > 2.0 * path_tol)
             {
                 if let Some(q) = pending.pop_front() {
-                    own.insert(&q);
+                    own.insert(&q, Vec3::zeros(), Vec3::zeros());
                 }
             }
             pending.push_back(s.pose);
@@ -1237,7 +1345,7 @@ impl<'a> Run<'a> {
             _ => self.place_at(&m.pose, m.goal_reached),
         };
         for s in &samples {
-            self.index.insert(&s.pose);
+            self.index.insert(&s.pose, s.frame.t, s.wrench.force_n);
         }
         let length: f64 = samples
             .windows(2)
@@ -1255,6 +1363,7 @@ impl<'a> Run<'a> {
             poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
         });
         self.pass_len.push(length);
+        self.pass_start.push(start);
         let at = plant.measurement().pose;
         self.here =
             (pose_distance(&at, &self.d.places[end_place].pose, lever) <= tol).then_some(to);

@@ -706,6 +706,8 @@ struct Run<'a> {
     /// node's place, or a start inside the corridor (see [`Run::corridor_start`]). A route
     /// replay starts the pass from the same pose.
     pass_start: Vec<Pose>,
+    /// (node, direction) whose impossible pairs were tried again ([`Run::reopen_reverse`]).
+    reopened: Vec<(usize, Direction)>,
     /// Where discovery is recorded (`()` for nowhere).
     feed: crate::record::Feed<&'a mut dyn crate::record::Recorder>,
     /// (nodes, passes) at the last recorded graph snapshot.
@@ -782,6 +784,7 @@ impl<'a> Run<'a> {
             here: Some(0),
             pass_len: Vec::new(),
             pass_start: Vec::new(),
+            reopened: Vec::new(),
             feed: crate::record::Feed::new(recorder),
             recorded_size: (0, 0),
         })
@@ -1364,11 +1367,47 @@ impl<'a> Run<'a> {
         });
         self.pass_len.push(length);
         self.pass_start.push(start);
+        if let Some(last) = samples.last() {
+            self.reopen_reverse(to, &last.frame.t);
+        }
         let at = plant.measurement().pose;
         self.here =
             (pose_distance(&at, &self.d.places[end_place].pose, lever) <= tol).then_some(to);
         self.d.stats.exploring_passes += 1;
         Ok(PairStatus::Examined)
+    }
+
+    /// A pass that arrived at `node` moving along `tangent` (within
+    /// [`CORRIDOR_MAX_ANGLE_RAD`] of a world axis) shows that the way back out is open: if the
+    /// reverse direction was found impossible from the node (tried before any pass had come
+    /// along that corridor, from a place beside its opening), its pairs are tried again, once,
+    /// now that a start inside the corridor is known.
+    fn reopen_reverse(&mut self, node: usize, tangent: &Vec3) {
+        let Some(arrived) = nearest_direction(tangent) else {
+            return;
+        };
+        let (axis, _) = arrived.linear_angular();
+        if tangent.dot(&axis) < CORRIDOR_MAX_ANGLE_RAD.cos() * tangent.norm() {
+            return;
+        }
+        let back = arrived.reversed();
+        let pairs = &self.d.search_pairs;
+        let status = &self.d.nodes[node].pairs;
+        let mut of_back = pairs.iter().zip(status).filter(|((d, _), _)| *d == back);
+        let all_impossible = of_back.clone().next().is_some()
+            && of_back.all(|(_, st)| *st == PairStatus::Impossible);
+        if !all_impossible
+            || self.reopened.contains(&(node, back))
+            || self.corridor_start(node, back).is_none()
+        {
+            return;
+        }
+        self.reopened.push((node, back));
+        for (st, (d, _)) in self.d.nodes[node].pairs.iter_mut().zip(pairs) {
+            if *d == back {
+                *st = PairStatus::Untried;
+            }
+        }
     }
 
     /// Cut every pass at the places it passes into node-to-node edges.

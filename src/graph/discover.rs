@@ -478,6 +478,9 @@ struct Approach {
 /// Largest angle between an earlier sample's tangent and a search direction for the sample to
 /// count as moving along that direction's corridor ([`PathIndex::corridor_start`]).
 const CORRIDOR_MAX_ANGLE_RAD: f64 = 0.35;
+/// Largest angle between the tangents of a sample and an earlier pass's sample for the pass to
+/// count as following that earlier pass there, forwards or backwards (40°).
+const FOLLOW_MAX_ANGLE_RAD: f64 = 0.7;
 /// Contact force across a corridor above which a sample counts as pressed against its wall,
 /// in N (the probing force is 7 N).
 const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
@@ -527,7 +530,7 @@ fn ahead_along_tangent(s: &PathSample, target: &Pose, lever_m: f64) -> Option<f6
 #[derive(Default)]
 struct PathIndex {
     cell_m: f64,
-    cells: HashMap<[i64; 3], Vec<(Pose, Vec3, Vec3)>>,
+    cells: HashMap<[i64; 3], Vec<(Pose, Vec3, Vec3, u32)>>,
 }
 
 impl PathIndex {
@@ -539,9 +542,47 @@ impl PathIndex {
         ]
     }
 
-    fn insert(&mut self, pose: &Pose, tangent: Vec3, force_n: Vec3) {
+    fn insert(&mut self, pose: &Pose, tangent: Vec3, force_n: Vec3, pass: u32) {
         let k = self.key(&pose.position_m);
-        self.cells.entry(k).or_default().push((*pose, tangent, force_n));
+        self.cells
+            .entry(k)
+            .or_default()
+            .push((*pose, tangent, force_n, pass));
+    }
+
+    /// Into `out` (cleared first), the earlier passes followed at `pose`: (pass, sense) for
+    /// every pass with a sample within `tol_m` whose tangent is within
+    /// [`FOLLOW_MAX_ANGLE_RAD`] of `tangent` (sense +1) or of its reverse (sense −1).
+    fn followed(
+        &self,
+        pose: &Pose,
+        tangent: &Vec3,
+        tol_m: f64,
+        lever_m: f64,
+        out: &mut Vec<(u32, bool)>,
+    ) {
+        out.clear();
+        if tangent.norm_squared() < 0.25 {
+            return;
+        }
+        let min_cos = FOLLOW_MAX_ANGLE_RAD.cos();
+        let k = self.key(&pose.position_m);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for q in self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]).into_iter().flatten() {
+                        let c = tangent.dot(&q.1);
+                        if c.abs() < min_cos || pose_distance(pose, &q.0, lever_m) >= tol_m {
+                            continue;
+                        }
+                        let key = (q.3, c > 0.0);
+                        if !out.contains(&key) {
+                            out.push(key);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// A start inside the corridor that leaves `place` along the unit vector `d`: of the
@@ -567,7 +608,7 @@ impl PathIndex {
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    for (q, t, f) in self.cells.get(&[x, y, z]).into_iter().flatten() {
+                    for (q, t, f, _) in self.cells.get(&[x, y, z]).into_iter().flatten() {
                         if t.dot(d).abs() < cos_max {
                             continue;
                         }
@@ -1238,6 +1279,9 @@ impl<'a> Run<'a> {
             cells: HashMap::new(),
         };
         let mut pending: std::collections::VecDeque<Pose> = std::collections::VecDeque::new();
+        // The earlier passes followed at the previous and at this sample, with their sense.
+        let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
+        let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1248,7 +1292,7 @@ impl<'a> Run<'a> {
                 .is_some_and(|q| pose_distance(q, &s.pose, lever) > 2.0 * path_tol)
             {
                 if let Some(q) = pending.pop_front() {
-                    own.insert(&q, Vec3::zeros(), Vec3::zeros());
+                    own.insert(&q, Vec3::zeros(), Vec3::zeros(), u32::MAX);
                 }
             }
             pending.push_back(s.pose);
@@ -1286,7 +1330,20 @@ impl<'a> Run<'a> {
             if !on_path || was_on_path {
                 rejoining = None;
             }
-            let r = if close && !was_on_path {
+            // A pass on earlier paths all along can still cross into another corridor: at a
+            // crossing narrower than the path tolerance, the passes that turned there lie
+            // within it of each other. It then stops following the earlier passes it followed
+            // (pass and sense) and follows others from one sample to the next: it has left
+            // the earlier paths at a junction and joined others there, a rejoin.
+            std::mem::swap(&mut followed_before, &mut followed_now);
+            run.index
+                .followed(&s.pose, &s.frame.t, path_tol, lever, &mut followed_now);
+            let switched = was_on_path
+                && on_path
+                && !followed_before.is_empty()
+                && !followed_now.is_empty()
+                && followed_now.iter().all(|f| !followed_before.contains(f));
+            let r = if (close && !was_on_path) || switched {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {
@@ -1347,8 +1404,9 @@ impl<'a> Run<'a> {
             ObserverStop::Step(i) => self.place_at(&samples[i].pose, false),
             _ => self.place_at(&m.pose, m.goal_reached),
         };
+        let pass_id = self.d.passes.len() as u32;
         for s in &samples {
-            self.index.insert(&s.pose, s.frame.t, s.wrench.force_n);
+            self.index.insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
         }
         let length: f64 = samples
             .windows(2)

@@ -208,7 +208,11 @@ fn loops_size_sweep() {
             .and_then(|s| s.parse().ok())
             .unwrap_or(d)
     };
-    let (seed0, n, loops) = (env("SEED0", 0.0) as u64, env("N", 49.0) as usize, env("LOOPS", 0.5));
+    let (seed0, n, loops) = (
+        env("SEED0", 0.0) as u64,
+        env("N", 49.0) as usize,
+        env("LOOPS", 0.5),
+    );
     let mut ok = 0;
     let mut failures = Vec::new();
     for k in 0..n {

@@ -530,8 +530,12 @@ fn ahead_along_tangent(s: &PathSample, target: &Pose, lever_m: f64) -> Option<f6
 #[derive(Default)]
 struct PathIndex {
     cell_m: f64,
-    cells: HashMap<[i64; 3], Vec<(Pose, Vec3, Vec3, u32)>>,
+    cells: HashMap<[i64; 3], Vec<IndexedSample>>,
 }
+
+/// A sample in a [`PathIndex`]: pose, translational tangent, measured contact force in N and
+/// the index of its pass (`u32::MAX` for the running pass's own samples).
+type IndexedSample = (Pose, Vec3, Vec3, u32);
 
 impl PathIndex {
     fn key(&self, p: &Vec3) -> [i64; 3] {
@@ -570,7 +574,12 @@ impl PathIndex {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    for q in self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]).into_iter().flatten() {
+                    for q in self
+                        .cells
+                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
+                        .into_iter()
+                        .flatten()
+                    {
                         let c = tangent.dot(&q.1);
                         if c.abs() < min_cos || pose_distance(pose, &q.0, lever_m) >= tol_m {
                             continue;
@@ -665,7 +674,10 @@ impl PathIndex {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(list) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if list.iter().any(|q| pose_distance(pose, &q.0, lever_m) < tol_m) {
+                        if list
+                            .iter()
+                            .any(|q| pose_distance(pose, &q.0, lever_m) < tol_m)
+                        {
                             return true;
                         }
                     }
@@ -978,22 +990,11 @@ impl<'a> Run<'a> {
                 let place = self.d.places[self.d.nodes[node].place].pose;
                 let mut status = self.explore_pair(plant, node, direction, probe, place)?;
                 if status == PairStatus::Impossible {
-                    let cs = self.corridor_start(node, direction);
-                    if std::env::var("DBG").is_ok() { eprintln!("node {node} {direction:?} {probe:?} impossible; corridor start {:?}", cs.map(|p| p.position_m)); }
-                    if let Some(start) = cs {
+                    if let Some(start) = self.corridor_start(node, direction) {
                         // The place may sit a few mm beside the corridor's opening; an earlier
                         // pass that moved along the corridor shows where it is.
-                        // Across first, at the place, then along the corridor: the straight way
-                        // from a place beside the opening would catch on its rim.
                         self.go_to(plant, node)?;
-                        let (d, _) = direction.linear_angular();
-                        let v = start.position_m - place.position_m;
-                        let across = Pose {
-                            position_m: place.position_m + (v - d * v.dot(&d)),
-                            orientation: place.orientation,
-                        };
-                        self.settle(plant, &across)?;
-                        self.settle(plant, &start)?;
+                        self.settle_to_start(plant, &place, &start, direction)?;
                         status = self.explore_pair(plant, node, direction, probe, start)?;
                     }
                 }
@@ -1156,6 +1157,29 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
+    /// Settle from `place` onto a pass's `start`: straight if it is the place, else across
+    /// `direction` first, at the place, and then along it, because the straight way from a
+    /// place beside a corridor's opening to a start inside the corridor catches on the
+    /// opening's rim.
+    fn settle_to_start(
+        &mut self,
+        plant: &mut impl Plant,
+        place: &Pose,
+        start: &Pose,
+        direction: Direction,
+    ) -> Result<(), DiscoveryError> {
+        if start != place && !direction.coord.is_rotation() {
+            let (d, _) = direction.linear_angular();
+            let v = start.position_m - place.position_m;
+            let across = Pose {
+                position_m: place.position_m + (v - d * v.dot(&d)),
+                orientation: place.orientation,
+            };
+            self.settle(plant, &across)?;
+        }
+        self.settle(plant, start)
+    }
+
     fn try_go_to(&mut self, plant: &mut impl Plant, node: usize) -> Result<(), DiscoveryError> {
         if self.here == Some(node) {
             let target = self.d.places[self.d.nodes[node].place].pose;
@@ -1194,7 +1218,8 @@ impl<'a> Run<'a> {
             };
             // Every pass starts from the pose it started from when exploring.
             let from_pose = self.pass_start[p];
-            self.settle(plant, &from_pose)?;
+            let from_place = self.d.places[self.d.nodes[self.d.passes[p].from].place].pose;
+            self.settle_to_start(plant, &from_place, &from_pose, direction)?;
             let target_pose = self.d.places[target].pose;
             let start_pose = plant.measurement().pose;
             let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
@@ -1406,7 +1431,8 @@ impl<'a> Run<'a> {
         };
         let pass_id = self.d.passes.len() as u32;
         for s in &samples {
-            self.index.insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
+            self.index
+                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
         }
         let length: f64 = samples
             .windows(2)

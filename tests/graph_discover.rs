@@ -151,10 +151,9 @@ proptest! {
 
     /// The same for mazes with loops.
     #[test]
-    #[ignore = "open: random_maze_sweep finds 14 of its 20 mazes with loops exactly (and all 20 \
-                perfect ones); in the rest one edge out of a junction is missed because the \
-                junction's place, estimated where passes diverge or rejoin, sits a few mm off \
-                the crossing, and a pass started there slips into the neighbouring branch"]
+    #[ignore = "open: loops_size_sweep finds 38 of its 49 mazes with loops (2x2 to 8x8) \
+                exactly and random_maze_sweep 19 of its 20; the rest miss a crossing node, \
+                an edge out of a junction, or lose a route replay (see the sweeps)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -409,9 +408,9 @@ fn gearbox_gears_and_push_down_are_found() {
 /// Reverse lies behind the push-down, along −y at the bottom, held down against the return
 /// spring by the −z probe.
 #[test]
-#[ignore = "open: the corner at the reverse lane is found about 3 mm off the lane's centre \
-            line and higher than the lane, and the -y pass started there stalls instead of \
-            entering the reverse lane (it does from the lane centre)"]
+#[ignore = "open: the end of the reverse lane (p10) is not found; the corner at the reverse \
+            lane is found about 3 mm off the lane's centre line, and corridor starts, which \
+            fix that in mazes, are off for the gearbox's 3-D lanes (they made replays miss)"]
 fn gearbox_reverse_is_found() {
     let (world, _) = resolve_world("gearbox").unwrap();
     let missing = missing_truth_places(&world, 1, &["p9", "p10"]);

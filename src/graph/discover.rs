@@ -1254,9 +1254,12 @@ impl<'a> Run<'a> {
     /// the groove's play, which can be more than the opening's half width): the earlier sample
     /// nearest to the place that moved along the direction's axis at least a path tolerance
     /// ahead of the place and within a path tolerance of its line, with the place's
-    /// orientation. `None` for a rotation or where no earlier pass moved along that corridor.
+    /// orientation. `None` for a rotation, where no earlier pass moved along that corridor,
+    /// and unless the following is planar (a pinned binormal, as in a maze): on the
+    /// gearbox's sprung lanes in 3-D, starts moved off the place made route replays miss
+    /// their nodes (not yet understood).
     fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
-        if direction.coord.is_rotation() {
+        if direction.coord.is_rotation() || self.cfg.csf.frame.pin_binormal.is_none() {
             return None;
         }
         let (d, _) = direction.linear_angular();
@@ -1307,6 +1310,7 @@ impl<'a> Run<'a> {
         // The earlier passes followed at the previous and at this sample, with their sense.
         let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
         let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
+        let planar = self.cfg.csf.frame.pin_binormal.is_some();
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1359,11 +1363,14 @@ impl<'a> Run<'a> {
             // crossing narrower than the path tolerance, the passes that turned there lie
             // within it of each other. It then stops following the earlier passes it followed
             // (pass and sense) and follows others from one sample to the next: it has left
-            // the earlier paths at a junction and joined others there, a rejoin.
+            // the earlier paths at a junction and joined others there, a rejoin. Only for
+            // planar following (a pinned binormal, as in a maze): on the gearbox's lanes in
+            // 3-D the rule made a route replay miss its node (not yet understood).
             std::mem::swap(&mut followed_before, &mut followed_now);
             run.index
                 .followed(&s.pose, &s.frame.t, path_tol, lever, &mut followed_now);
-            let switched = was_on_path
+            let switched = planar
+                && was_on_path
                 && on_path
                 && !followed_before.is_empty()
                 && !followed_now.is_empty()

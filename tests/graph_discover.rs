@@ -151,10 +151,9 @@ proptest! {
 
     /// The same for mazes with loops.
     #[test]
-    #[ignore = "open: random_maze_sweep finds 14 of its 20 mazes with loops exactly (and all 20 \
-                perfect ones); in the rest one edge out of a junction is missed because the \
-                junction's place, estimated where passes diverge or rejoin, sits a few mm off \
-                the crossing, and a pass started there slips into the neighbouring branch"]
+    #[ignore = "open: loops_size_sweep finds 38 of its 49 mazes with loops (2x2 to 8x8) \
+                exactly and random_maze_sweep 19 of its 20; the rest miss a crossing node, \
+                an edge out of a junction, or lose a route replay (see the sweeps)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -196,7 +195,48 @@ fn random_maze_sweep() {
     }
 }
 
-/// The passes of one sweep case, for diagnosis (`CASE=k`).
+/// Mazes with loops of every size from 2x2 to 8x8 (`k` in 0..49: `2 + k % 7` columns,
+/// `2 + k / 7 % 7` rows, generator and noise seed `k + SEED0`), for a success rate over sizes
+/// (`SEED0`, `N` and `LOOPS` from the environment; defaults 0, 49 and 0.5).
+#[test]
+#[ignore = "a measurement, not a check: prints the success rate"]
+fn loops_size_sweep() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (seed0, n, loops) = (
+        env("SEED0", 0.0) as u64,
+        env("N", 49.0) as usize,
+        env("LOOPS", 0.5),
+    );
+    let mut ok = 0;
+    let mut failures = Vec::new();
+    for k in 0..n {
+        let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
+        let world = generate_maze(&MazeSpec {
+            cols,
+            rows,
+            seed,
+            loops,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        match discover_and_compare(&world, seed) {
+            Ok(_) => ok += 1,
+            Err(e) => failures.push(format!("{cols}x{rows} seed {seed}: {e}")),
+        }
+    }
+    eprintln!("{ok}/{n} mazes (loops {loops}) discovered exactly");
+    for f in &failures {
+        eprintln!("  {f}");
+    }
+}
+
+/// The passes of one sweep case, for diagnosis (`CASE=k`; `COLS`, `ROWS`, `LOOPS` override the
+/// case's size and loop fraction).
 #[test]
 #[ignore = "a diagnosis aid: prints the passes of one sweep case"]
 fn diagnose_sweep_case() {
@@ -204,10 +244,11 @@ fn diagnose_sweep_case() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
     let (cols, rows, loops) = (
-        2 + k % 3,
-        2 + (k / 3) % 3,
-        if k % 2 == 0 { 0.0 } else { 0.5 },
+        env("COLS").map_or(2 + k % 3, |v| v as usize),
+        env("ROWS").map_or(2 + (k / 3) % 3, |v| v as usize),
+        env("LOOPS").unwrap_or(if k % 2 == 0 { 0.0 } else { 0.5 }),
     );
     let world = generate_maze(&MazeSpec {
         cols,
@@ -367,9 +408,9 @@ fn gearbox_gears_and_push_down_are_found() {
 /// Reverse lies behind the push-down, along −y at the bottom, held down against the return
 /// spring by the −z probe.
 #[test]
-#[ignore = "open: the corner at the reverse lane is found about 3 mm off the lane's centre \
-            line and higher than the lane, and the -y pass started there stalls instead of \
-            entering the reverse lane (it does from the lane centre)"]
+#[ignore = "open: the end of the reverse lane (p10) is not found; the corner at the reverse \
+            lane is found about 3 mm off the lane's centre line, and corridor starts, which \
+            fix that in mazes, are off for the gearbox's 3-D lanes (they made replays miss)"]
 fn gearbox_reverse_is_found() {
     let (world, _) = resolve_world("gearbox").unwrap();
     let missing = missing_truth_places(&world, 1, &["p9", "p10"]);

@@ -475,6 +475,16 @@ struct Approach {
     best_m: f64,
 }
 
+/// Largest angle between an earlier sample's tangent and a search direction for the sample to
+/// count as moving along that direction's corridor ([`PathIndex::corridor_start`]).
+const CORRIDOR_MAX_ANGLE_RAD: f64 = 0.35;
+/// Largest angle between the tangents of a sample and an earlier pass's sample for the pass to
+/// count as following that earlier pass there, forwards or backwards (40°).
+const FOLLOW_MAX_ANGLE_RAD: f64 = 0.7;
+/// Contact force across a corridor above which a sample counts as pressed against its wall,
+/// in N (the probing force is 7 N).
+const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -514,12 +524,18 @@ fn ahead_along_tangent(s: &PathSample, target: &Pose, lever_m: f64) -> Option<f6
     (dp.norm() >= da).then(|| dp.dot(&s.frame.t))
 }
 
-/// Earlier path samples, hashed on a grid of the path tolerance for fast "on an earlier path".
+/// Earlier path samples, hashed on a grid of the path tolerance for fast "on an earlier path",
+/// each with the translational tangent it was moving along and the measured contact force
+/// (zero where unknown).
 #[derive(Default)]
 struct PathIndex {
     cell_m: f64,
-    cells: HashMap<[i64; 3], Vec<Pose>>,
+    cells: HashMap<[i64; 3], Vec<IndexedSample>>,
 }
+
+/// A sample in a [`PathIndex`]: pose, translational tangent, measured contact force in N and
+/// the index of its pass (`u32::MAX` for the running pass's own samples).
+type IndexedSample = (Pose, Vec3, Vec3, u32);
 
 impl PathIndex {
     fn key(&self, p: &Vec3) -> [i64; 3] {
@@ -530,9 +546,102 @@ impl PathIndex {
         ]
     }
 
-    fn insert(&mut self, pose: &Pose) {
+    fn insert(&mut self, pose: &Pose, tangent: Vec3, force_n: Vec3, pass: u32) {
         let k = self.key(&pose.position_m);
-        self.cells.entry(k).or_default().push(*pose);
+        self.cells
+            .entry(k)
+            .or_default()
+            .push((*pose, tangent, force_n, pass));
+    }
+
+    /// Into `out` (cleared first), the earlier passes followed at `pose`: (pass, sense) for
+    /// every pass with a sample within `tol_m` whose tangent is within
+    /// [`FOLLOW_MAX_ANGLE_RAD`] of `tangent` (sense +1) or of its reverse (sense −1).
+    fn followed(
+        &self,
+        pose: &Pose,
+        tangent: &Vec3,
+        tol_m: f64,
+        lever_m: f64,
+        out: &mut Vec<(u32, bool)>,
+    ) {
+        out.clear();
+        if tangent.norm_squared() < 0.25 {
+            return;
+        }
+        let min_cos = FOLLOW_MAX_ANGLE_RAD.cos();
+        let k = self.key(&pose.position_m);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for q in self
+                        .cells
+                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
+                        .into_iter()
+                        .flatten()
+                    {
+                        let c = tangent.dot(&q.1);
+                        if c.abs() < min_cos || pose_distance(pose, &q.0, lever_m) >= tol_m {
+                            continue;
+                        }
+                        let key = (q.3, c > 0.0);
+                        if !out.contains(&key) {
+                            out.push(key);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A start inside the corridor that leaves `place` along the unit vector `d`: of the
+    /// earlier samples that moved along ±`d` (tangent within [`CORRIDOR_MAX_ANGLE_RAD`]), lie
+    /// at least `min_ahead_m` and less than `max_ahead_m` ahead of the place along `d` and
+    /// within `max_lateral_m` of its line, the one nearest to the place along `d`, moved by
+    /// `off_wall_m` away from the wall it was pressed against (along the part of its measured
+    /// contact force across `d`, if that is at least [`CORRIDOR_MIN_CONTACT_N`]).
+    fn corridor_start(
+        &self,
+        place: &Pose,
+        d: &Vec3,
+        min_ahead_m: f64,
+        max_ahead_m: f64,
+        max_lateral_m: f64,
+        off_wall_m: f64,
+    ) -> Option<Pose> {
+        let reach = max_ahead_m.max(max_lateral_m);
+        let lo = self.key(&(place.position_m - Vec3::repeat(reach)));
+        let hi = self.key(&(place.position_m + Vec3::repeat(reach)));
+        let cos_max = CORRIDOR_MAX_ANGLE_RAD.cos();
+        let mut best: Option<(f64, Pose)> = None;
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    for (q, t, f, _) in self.cells.get(&[x, y, z]).into_iter().flatten() {
+                        if t.dot(d).abs() < cos_max {
+                            continue;
+                        }
+                        let v = q.position_m - place.position_m;
+                        let ahead = v.dot(d);
+                        if ahead < min_ahead_m || ahead >= max_ahead_m {
+                            continue;
+                        }
+                        if (v - d * ahead).norm() > max_lateral_m {
+                            continue;
+                        }
+                        if best.is_none_or(|(b, _)| ahead < b) {
+                            let across = f - d * f.dot(d);
+                            let mut start = *q;
+                            if across.norm() >= CORRIDOR_MIN_CONTACT_N {
+                                start.position_m += across.normalize() * off_wall_m;
+                            }
+                            best = Some((ahead, start));
+                        }
+                    }
+                }
+            }
+        }
+        best.map(|(_, q)| q)
     }
 
     /// The earlier sample nearest to `pose` within one cell around it.
@@ -548,9 +657,9 @@ impl PathIndex {
                         .into_iter()
                         .flatten()
                     {
-                        let d = pose_distance(pose, q, lever_m);
+                        let d = pose_distance(pose, &q.0, lever_m);
                         if best.is_none_or(|(b, _)| d < b) {
-                            best = Some((d, *q));
+                            best = Some((d, q.0));
                         }
                     }
                 }
@@ -565,7 +674,10 @@ impl PathIndex {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(list) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if list.iter().any(|q| pose_distance(pose, q, lever_m) < tol_m) {
+                        if list
+                            .iter()
+                            .any(|q| pose_distance(pose, &q.0, lever_m) < tol_m)
+                        {
                             return true;
                         }
                     }
@@ -643,6 +755,12 @@ struct Run<'a> {
     here: Option<usize>,
     /// Path length of every pass, in m (parallel to `d.passes`).
     pass_len: Vec<f64>,
+    /// The pose every pass was started from (settled onto), parallel to `d.passes`: its
+    /// node's place, or a start inside the corridor (see [`Run::corridor_start`]). A route
+    /// replay starts the pass from the same pose.
+    pass_start: Vec<Pose>,
+    /// (node, direction) whose impossible pairs were tried again ([`Run::reopen_reverse`]).
+    reopened: Vec<(usize, Direction)>,
     /// Where discovery is recorded (`()` for nowhere).
     feed: crate::record::Feed<&'a mut dyn crate::record::Recorder>,
     /// (nodes, passes) at the last recorded graph snapshot.
@@ -718,6 +836,8 @@ impl<'a> Run<'a> {
             recording_goals: true,
             here: Some(0),
             pass_len: Vec::new(),
+            pass_start: Vec::new(),
+            reopened: Vec::new(),
             feed: crate::record::Feed::new(recorder),
             recorded_size: (0, 0),
         })
@@ -867,7 +987,17 @@ impl<'a> Run<'a> {
                     self.here = None;
                 }
                 self.go_to(plant, node)?;
-                let status = self.explore_pair(plant, node, direction, probe)?;
+                let place = self.d.places[self.d.nodes[node].place].pose;
+                let mut status = self.explore_pair(plant, node, direction, probe, place)?;
+                if status == PairStatus::Impossible {
+                    if let Some(start) = self.corridor_start(node, direction) {
+                        // The place may sit a few mm beside the corridor's opening; an earlier
+                        // pass that moved along the corridor shows where it is.
+                        self.go_to(plant, node)?;
+                        self.settle_to_start(plant, &place, &start, direction)?;
+                        status = self.explore_pair(plant, node, direction, probe, start)?;
+                    }
+                }
                 if status != PairStatus::Impossible || attempt >= self.cfg.attempts {
                     break status;
                 }
@@ -1027,6 +1157,29 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
+    /// Settle from `place` onto a pass's `start`: straight if it is the place, else across
+    /// `direction` first, at the place, and then along it, because the straight way from a
+    /// place beside a corridor's opening to a start inside the corridor catches on the
+    /// opening's rim.
+    fn settle_to_start(
+        &mut self,
+        plant: &mut impl Plant,
+        place: &Pose,
+        start: &Pose,
+        direction: Direction,
+    ) -> Result<(), DiscoveryError> {
+        if start != place && !direction.coord.is_rotation() {
+            let (d, _) = direction.linear_angular();
+            let v = start.position_m - place.position_m;
+            let across = Pose {
+                position_m: place.position_m + (v - d * v.dot(&d)),
+                orientation: place.orientation,
+            };
+            self.settle(plant, &across)?;
+        }
+        self.settle(plant, start)
+    }
+
     fn try_go_to(&mut self, plant: &mut impl Plant, node: usize) -> Result<(), DiscoveryError> {
         if self.here == Some(node) {
             let target = self.d.places[self.d.nodes[node].place].pose;
@@ -1059,18 +1212,14 @@ impl<'a> Run<'a> {
         self.recording_goals = false;
         let lever = self.lever_m;
         for &p in &route {
-            let (direction, probe, target, from) = {
+            let (direction, probe, target) = {
                 let pass = &self.d.passes[p];
-                (
-                    pass.direction,
-                    pass.probe,
-                    self.d.nodes[pass.to].place,
-                    self.d.nodes[pass.from].place,
-                )
+                (pass.direction, pass.probe, self.d.nodes[pass.to].place)
             };
-            // Every pass starts from its node's pose, when exploring and when replayed.
-            let from_pose = self.d.places[from].pose;
-            self.settle(plant, &from_pose)?;
+            // Every pass starts from the pose it started from when exploring.
+            let from_pose = self.pass_start[p];
+            let from_place = self.d.places[self.d.nodes[self.d.passes[p].from].place].pose;
+            self.settle_to_start(plant, &from_place, &from_pose, direction)?;
             let target_pose = self.d.places[target].pose;
             let start_pose = plant.measurement().pose;
             let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
@@ -1099,12 +1248,43 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
+    /// Where a pass from `node` in a translational `direction` may start inside the corridor
+    /// it leaves by, when the node's place sits beside the corridor's opening (a junction
+    /// place estimated from passes pressed against the walls is off the crossing by about
+    /// the groove's play, which can be more than the opening's half width): the earlier sample
+    /// nearest to the place that moved along the direction's axis at least a path tolerance
+    /// ahead of the place and within a path tolerance of its line, with the place's
+    /// orientation. `None` for a rotation, where no earlier pass moved along that corridor,
+    /// and unless the following is planar (a pinned binormal, as in a maze): on the
+    /// gearbox's sprung lanes in 3-D, starts moved off the place made route replays miss
+    /// their nodes (not yet understood).
+    fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
+        if direction.coord.is_rotation() || self.cfg.csf.frame.pin_binormal.is_none() {
+            return None;
+        }
+        let (d, _) = direction.linear_angular();
+        let place = self.d.places[self.d.nodes[node].place].pose;
+        let path_tol = self.cfg.path_tolerance_m;
+        // The path tolerance is about three times a groove's play (see its default).
+        let off_wall_m = path_tol / 3.0;
+        let tol = self.cfg.node_tolerance_m;
+        self.index
+            .corridor_start(&place, &d, path_tol, tol, path_tol, off_wall_m)
+            .map(|q| Pose {
+                position_m: q.position_m,
+                orientation: place.orientation,
+            })
+    }
+
+    /// Explore one pair from `node`, the robot settled at `start` (the node's place or a
+    /// start inside the corridor).
     fn explore_pair(
         &mut self,
         plant: &mut impl Plant,
         node: usize,
         direction: Direction,
         probe: Probe,
+        start: Pose,
     ) -> Result<PairStatus, DiscoveryError> {
         let tol = self.cfg.node_tolerance_m;
         let path_tol = self.cfg.path_tolerance_m;
@@ -1127,6 +1307,10 @@ impl<'a> Run<'a> {
             cells: HashMap::new(),
         };
         let mut pending: std::collections::VecDeque<Pose> = std::collections::VecDeque::new();
+        // The earlier passes followed at the previous and at this sample, with their sense.
+        let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
+        let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
+        let planar = self.cfg.csf.frame.pin_binormal.is_some();
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1137,7 +1321,7 @@ impl<'a> Run<'a> {
                 .is_some_and(|q| pose_distance(q, &s.pose, lever) > 2.0 * path_tol)
             {
                 if let Some(q) = pending.pop_front() {
-                    own.insert(&q);
+                    own.insert(&q, Vec3::zeros(), Vec3::zeros(), u32::MAX);
                 }
             }
             pending.push_back(s.pose);
@@ -1175,7 +1359,23 @@ impl<'a> Run<'a> {
             if !on_path || was_on_path {
                 rejoining = None;
             }
-            let r = if close && !was_on_path {
+            // A pass on earlier paths all along can still cross into another corridor: at a
+            // crossing narrower than the path tolerance, the passes that turned there lie
+            // within it of each other. It then stops following the earlier passes it followed
+            // (pass and sense) and follows others from one sample to the next: it has left
+            // the earlier paths at a junction and joined others there, a rejoin. Only for
+            // planar following (a pinned binormal, as in a maze): on the gearbox's lanes in
+            // 3-D the rule made a route replay miss its node (not yet understood).
+            std::mem::swap(&mut followed_before, &mut followed_now);
+            run.index
+                .followed(&s.pose, &s.frame.t, path_tol, lever, &mut followed_now);
+            let switched = planar
+                && was_on_path
+                && on_path
+                && !followed_before.is_empty()
+                && !followed_now.is_empty()
+                && followed_now.iter().all(|f| !followed_before.contains(f));
+            let r = if (close && !was_on_path) || switched {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {
@@ -1236,8 +1436,10 @@ impl<'a> Run<'a> {
             ObserverStop::Step(i) => self.place_at(&samples[i].pose, false),
             _ => self.place_at(&m.pose, m.goal_reached),
         };
+        let pass_id = self.d.passes.len() as u32;
         for s in &samples {
-            self.index.insert(&s.pose);
+            self.index
+                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
         }
         let length: f64 = samples
             .windows(2)
@@ -1255,11 +1457,48 @@ impl<'a> Run<'a> {
             poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
         });
         self.pass_len.push(length);
+        self.pass_start.push(start);
+        if let Some(last) = samples.last() {
+            self.reopen_reverse(to, &last.frame.t);
+        }
         let at = plant.measurement().pose;
         self.here =
             (pose_distance(&at, &self.d.places[end_place].pose, lever) <= tol).then_some(to);
         self.d.stats.exploring_passes += 1;
         Ok(PairStatus::Examined)
+    }
+
+    /// A pass that arrived at `node` moving along `tangent` (within
+    /// [`CORRIDOR_MAX_ANGLE_RAD`] of a world axis) shows that the way back out is open: if the
+    /// reverse direction was found impossible from the node (tried before any pass had come
+    /// along that corridor, from a place beside its opening), its pairs are tried again, once,
+    /// now that a start inside the corridor is known.
+    fn reopen_reverse(&mut self, node: usize, tangent: &Vec3) {
+        let Some(arrived) = nearest_direction(tangent) else {
+            return;
+        };
+        let (axis, _) = arrived.linear_angular();
+        if tangent.dot(&axis) < CORRIDOR_MAX_ANGLE_RAD.cos() * tangent.norm() {
+            return;
+        }
+        let back = arrived.reversed();
+        let pairs = &self.d.search_pairs;
+        let status = &self.d.nodes[node].pairs;
+        let mut of_back = pairs.iter().zip(status).filter(|((d, _), _)| *d == back);
+        let all_impossible = of_back.clone().next().is_some()
+            && of_back.all(|(_, st)| *st == PairStatus::Impossible);
+        if !all_impossible
+            || self.reopened.contains(&(node, back))
+            || self.corridor_start(node, back).is_none()
+        {
+            return;
+        }
+        self.reopened.push((node, back));
+        for (st, (d, _)) in self.d.nodes[node].pairs.iter_mut().zip(pairs) {
+            if *d == back {
+                *st = PairStatus::Untried;
+            }
+        }
     }
 
     /// Cut every pass at the places it passes into node-to-node edges.

@@ -324,6 +324,25 @@ fn rerun_cli() -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
+/// `contex run maze` for one run of two episodes, recorded with `option` (`--mcap` or
+/// `--rrd`) into `file`, one sample in ten.
+fn record_a_short_run(option: &str, file: &std::path::Path) {
+    let o = contex(&[
+        "run",
+        "maze",
+        "--runs",
+        "1",
+        "--episodes",
+        "2",
+        "--quiet",
+        option,
+        file.to_str().unwrap(),
+        "--decimate",
+        "10",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// `rerun mcap check` (Rerun's own MCAP reader) finds no structural or timeline issue in a
 /// `contex run` recording: discovery, learning episodes and the final walk on one timeline.
 #[test]
@@ -333,20 +352,7 @@ fn rerun_mcap_check_accepts_a_run_recording() {
         return;
     };
     let mcap = scratch("checked.mcap");
-    let o = contex(&[
-        "run",
-        "maze",
-        "--runs",
-        "1",
-        "--episodes",
-        "2",
-        "--quiet",
-        "--mcap",
-        mcap.to_str().unwrap(),
-        "--decimate",
-        "10",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    record_a_short_run("--mcap", &mcap);
     let check = Command::new(cli)
         .args(["mcap", "check"])
         .arg(&mcap)
@@ -381,20 +387,7 @@ fn a_run_rrd_verifies_with_rerun() {
         return;
     };
     let rrd = scratch("run.rrd");
-    let o = contex(&[
-        "run",
-        "maze",
-        "--runs",
-        "1",
-        "--episodes",
-        "2",
-        "--quiet",
-        "--rrd",
-        rrd.to_str().unwrap(),
-        "--decimate",
-        "10",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    record_a_short_run("--rrd", &rrd);
     let verify = Command::new(&cli)
         .args(["rrd", "verify"])
         .arg(&rrd)

@@ -269,20 +269,25 @@ fn rrd_and_mcap_are_written_together() {
     }
 }
 
-/// Without the `rerun` feature, `--rrd` says how to get it, and nothing is written.
-#[cfg(not(feature = "rerun"))]
-#[test]
-fn rrd_without_the_feature_is_refused_clearly_and_nothing_is_written() {
-    let rrd = scratch("x.rrd");
-    let mcap = scratch("not-written.mcap");
-    let o = contex(&[
+/// `contex explore maze --rrd RRD --mcap MCAP`.
+fn explore_into(rrd: &std::path::Path, mcap: &std::path::Path) -> Output {
+    contex(&[
         "explore",
         "maze",
         "--rrd",
         rrd.to_str().unwrap(),
         "--mcap",
         mcap.to_str().unwrap(),
-    ]);
+    ])
+}
+
+/// Without the `rerun` feature, `--rrd` says how to get it, and nothing is written.
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn rrd_without_the_feature_is_refused_clearly_and_nothing_is_written() {
+    let rrd = scratch("x.rrd");
+    let mcap = scratch("not-written.mcap");
+    let o = explore_into(&rrd, &mcap);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--features rerun"), "{err}");
@@ -294,14 +299,7 @@ fn rrd_without_the_feature_is_refused_clearly_and_nothing_is_written() {
 fn rrd_into_a_missing_directory_is_an_error() {
     let rrd = scratch("no-such-dir").join("x.rrd");
     let mcap = scratch("not-written-either.mcap");
-    let o = contex(&[
-        "explore",
-        "maze",
-        "--rrd",
-        rrd.to_str().unwrap(),
-        "--mcap",
-        mcap.to_str().unwrap(),
-    ]);
+    let o = explore_into(&rrd, &mcap);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("x.rrd"), "{err}");

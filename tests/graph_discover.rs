@@ -463,3 +463,59 @@ fn gearbox_reverse_is_found() {
     let missing = missing_truth_places(&world, 1, &["p9", "p10"]);
     assert!(missing.is_empty(), "not found: {missing:?}");
 }
+
+/// The passes of discovery on one built-in world, with rotations (`WORLD=bayonet`, `SEED=1`),
+/// for diagnosis.
+#[test]
+#[ignore = "a diagnosis aid: prints the places, nodes and passes of one world"]
+fn diagnose_world() {
+    let name = std::env::var("WORLD").unwrap_or_else(|_| "bayonet".into());
+    let seed = std::env::var("SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
+    let (world, _) = resolve_world(&name).unwrap();
+    let truth = ground_truth(&world);
+    for (i, n) in truth.nodes.iter().enumerate() {
+        eprintln!("truth {i} {}: slot {:?} {:?}", n.name, n.slot, n.kind);
+    }
+    let mut sim = Sim::new(&world, seed);
+    let d = Discoverer::new(config_for(&world))
+        .unwrap()
+        .run(&mut sim)
+        .unwrap();
+    let show = |p: &contex::math::Pose| {
+        let v = p.position_m;
+        let r = contex::math::rotation_vector(&p.orientation);
+        format!("[{:.4} {:.4} {:.4} | rz {:.3}]", v.x, v.y, v.z, r.z)
+    };
+    for (i, p) in d.places.iter().enumerate() {
+        eprintln!("place {i}: {} goal {}", show(&p.pose), p.goal);
+    }
+    for (i, n) in d.nodes.iter().enumerate() {
+        eprintln!(
+            "node {i}: place {} route {:?} pairs {:?}",
+            n.place, n.route, n.pairs
+        );
+    }
+    for (i, p) in d.passes.iter().enumerate() {
+        eprintln!(
+            "pass {i}: {} -> {} {} {} {:?} {} -> {} n {}",
+            p.from,
+            p.to,
+            p.direction,
+            p.probe,
+            p.reason,
+            show(&p.poses.first().unwrap().1),
+            show(&p.poses.last().unwrap().1),
+            p.poses.len()
+        );
+    }
+    for e in &d.edges {
+        eprintln!("edge {} -> {} (pass {})", e.from, e.to, e.pass);
+    }
+    eprintln!(
+        "passes {} robot time {:.1} s",
+        d.stats.passes, d.stats.robot_time_s
+    );
+}

@@ -158,6 +158,15 @@ pub struct FrameConfig {
     pub pin_binormal: Option<Direction>,
     /// Pin the rotational binormal likewise. Default: none.
     pub pin_angular_binormal: Option<Direction>,
+    /// The plane of a [`FollowSpace::Mixed`] pass, spanned by one translation and one rotation
+    /// (a bayonet: `Some(["+z", "+rz"])`), the 6-D counterpart of a pinned binormal: the probe
+    /// `±n` is the 6-D tangent turned by ±90° in this plane, from the first direction towards
+    /// the second (moving along `+z`, `+n` turns about `+rz`; moving along `+rz`, `+n` pushes
+    /// along `−z`), as a force of `probe.force_n` for its translational part and a torque of
+    /// `probe.torque_nm` for its rotational part; `±b` probes nothing. Without it the two 3-D
+    /// frames' normals point across the plane, into the coordinates the world holds, and the
+    /// probe never turns the robot into a side branch. Default: none.
+    pub plane: Option<[Direction; 2]>,
 }
 
 /// Everything the CSF controller and a pass need.
@@ -403,6 +412,8 @@ pub struct CsfController {
     contact_hold: usize,
     blocked_share: f64,
     blocked: bool,
+    /// The measured pose at the previous sample (`None` right after `reset`).
+    last_sample: Option<Pose>,
     phase: Phase,
     probe: Probe,
     last_impedance: Wrench,
@@ -424,7 +435,7 @@ impl CsfController {
             1
         };
         let metric = cfg.space.metric(cfg.setpoint.lever_m_per_rad);
-        let follow = cfg.impedance.gains();
+        let follow = cfg.impedance.gains_on_lever(cfg.setpoint.lever_m_per_rad);
         // Held parts must not depend on the frame, so they use the tangential inertia term
         // for every axis.
         let hold = ImpedanceGains::isotropic(
@@ -479,6 +490,7 @@ impl CsfController {
             contact_hold: 0,
             blocked_share: 0.0,
             blocked: false,
+            last_sample: None,
             phase: Phase::Starting,
             probe: Probe::None,
             last_impedance: Wrench::ZERO,
@@ -519,6 +531,7 @@ impl CsfController {
         self.contact_hold = 0;
         self.blocked_share = 0.0;
         self.blocked = false;
+        self.last_sample = None;
         self.phase = Phase::Starting;
         self.step_in_sample = 0;
         self.sampled = false;
@@ -544,7 +557,8 @@ impl CsfController {
         if self.sampled {
             let sensed6 = self.sensed6(measurement);
             self.blocked_share = self.blocked_share_of(&sensed6);
-            self.blocked = self.head_on(&sensed6);
+            self.blocked = self.head_on(&sensed6) && !self.advancing(&measurement.pose);
+            self.last_sample = Some(measurement.pose);
             let blocked = self.phase == Phase::Following && self.blocked;
             let drift = if blocked {
                 Vec6::zeros()
@@ -581,9 +595,10 @@ impl CsfController {
             &measurement.twist,
             &self.desired,
         );
-        self.last_probe = match self.phase {
-            Phase::Starting => Wrench::ZERO,
-            Phase::Following => probing_wrench(
+        self.last_probe = match (self.phase, self.plane_probe()) {
+            (Phase::Starting, _) => Wrench::ZERO,
+            (Phase::Following, Some(w)) => w,
+            (Phase::Following, None) => probing_wrench(
                 self.probe,
                 &self.linear,
                 &self.angular,
@@ -592,6 +607,28 @@ impl CsfController {
             ),
         };
         self.last_impedance + self.last_probe
+    }
+
+    /// The probing wrench of a frame probe in the pinned plane of a mixed space
+    /// ([`FrameConfig::plane`]); `None` where no plane is pinned or the probe is not `±n`/`±b`.
+    fn plane_probe(&self) -> Option<Wrench> {
+        let [first, second] = self.cfg.frame.plane?;
+        if self.cfg.space != FollowSpace::Mixed {
+            return None;
+        }
+        let Probe::Frame { axis, positive } = self.probe else {
+            return None;
+        };
+        if axis == crate::spec::FrameAxis::Binormal {
+            return Some(Wrench::ZERO);
+        }
+        let n = plane_normal(&self.tangent, &direction6(first), &direction6(second))?;
+        let sign = if positive { 1.0 } else { -1.0 };
+        let (l, a) = split(&n);
+        Some(Wrench {
+            force_n: l * (sign * self.cfg.probe.force_n),
+            torque_nm: a * (sign * self.cfg.probe.torque_nm),
+        })
     }
 
     /// Remember the direction of a contact for one window of samples (module docs, "Contacts").
@@ -632,6 +669,17 @@ impl CsfController {
         } else {
             0.0
         }
+    }
+
+    /// `true` if `tangent.blocked_only_at_standstill` is set and the robot advanced along its
+    /// tangent since the previous sample by at least `tangent.min_speed_m_per_s` × the sample
+    /// period: a spring that resists a motion which goes on is no wall.
+    fn advancing(&self, pose: &Pose) -> bool {
+        let min_step_m = self.cfg.tangent.min_speed_m_per_s * self.cfg.tangent.sample_period_s;
+        self.cfg.tangent.blocked_only_at_standstill
+            && self
+                .last_sample
+                .is_some_and(|p| self.metric.delta(&p, pose).dot(&self.tangent) >= min_step_m)
     }
 
     /// `true` if the sensed wrench is a contact that meets the tangent head-on (within
@@ -812,6 +860,15 @@ impl CsfController {
     pub fn config(&self) -> &CsfConfig {
         &self.cfg
     }
+}
+
+/// The unit normal of the 6-D tangent `t` in the plane of the unit vectors `e1`, `e2`: `t`'s
+/// part in the plane, (a, b) = (t·e1, t·e2), turned by +90° from `e1` towards `e2`, i.e.
+/// (−b e1 + a e2)/‖(a, b)‖; `None` if `t` has no part in the plane.
+fn plane_normal(t: &Vec6, e1: &Vec6, e2: &Vec6) -> Option<Vec6> {
+    let (a, b) = (t.dot(e1), t.dot(e2));
+    let norm = a.hypot(b);
+    (norm > 1e-9).then(|| (e2 * a - e1 * b) / norm)
 }
 
 /// The velocity a force (or torque) causes against a damping diagonal in `frame` when nothing

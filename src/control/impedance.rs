@@ -65,6 +65,15 @@ pub struct ImpedanceConfig {
     /// 0.1 rad/s. (Along the tangent Eq. 9 gives 2√60.25 = 15.5 N m s/rad whatever B_θ, strongly
     /// overdamped at 0.02 kg m²: Eq. 9 has no term for a small inertia.)
     pub desired_inertia_nm_per_rad: Vec3,
+    /// Take the rotational gains from the translational ones on the controller's lever L:
+    /// K_q = L² K_p and D_q = L² D_p (D_p from Eq. 9), so that a rotation by φ meets the same
+    /// impedance as a translation by L·φ and one 6-D law acts in the lever metric. The two
+    /// rotational fields above are then unused. Default `false` (the paper's 60 Nm/rad). For a
+    /// mechanism turned on a short lever: a bayonet on a 0.03 m lever would see the paper's
+    /// 60 Nm/rad as 67 kN/m at its pin, stiffer than its walls, and the set-point's lead as a
+    /// 10 Nm (330 N) push, while Eq. 9's 15.5 N m s/rad would let a 0.1 Nm probe turn it at
+    /// only 0.2 mm/s of arc.
+    pub lever_scaled_rotation: bool,
 }
 
 impl Default for ImpedanceConfig {
@@ -74,11 +83,24 @@ impl Default for ImpedanceConfig {
             stiffness_nm_per_rad: Vec3::new(60.0, 0.0, 0.0),
             desired_inertia_n_per_m: Vec3::new(2000.0, 30_000.0, 30_000.0),
             desired_inertia_nm_per_rad: Vec3::repeat(0.25),
+            lever_scaled_rotation: false,
         }
     }
 }
 
 impl ImpedanceConfig {
+    /// The gains for a controller whose lever metric uses `lever_m_per_rad`: [`Self::gains`],
+    /// with the rotational part scaled from the translational one if `lever_scaled_rotation`.
+    pub fn gains_on_lever(&self, lever_m_per_rad: f64) -> ImpedanceGains {
+        let mut g = self.gains();
+        if self.lever_scaled_rotation {
+            let l2 = lever_m_per_rad * lever_m_per_rad;
+            g.stiffness_nm_per_rad = g.stiffness_n_per_m * l2;
+            g.damping_nm_s_per_rad = g.damping_n_s_per_m * l2;
+        }
+        g
+    }
+
     /// The gains, with damping from Eq. 9.
     pub fn gains(&self) -> ImpedanceGains {
         ImpedanceGains {

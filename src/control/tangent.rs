@@ -93,6 +93,11 @@ pub struct TangentConfig {
     /// the clearance's radius) is blocked unless it is met within 6 % of the clearance from
     /// its rim.
     pub blocked_angle_rad: f64,
+    /// Count a head-on contact as blocked only while the robot does not advance along its
+    /// tangent (by at least `min_speed_m_per_s` × the sample period since the previous sample):
+    /// a return spring along the way resists a motion that goes on and is no wall (a bayonet's
+    /// spring meets every push inwards head-on). Default `false`; set for slots with springs.
+    pub blocked_only_at_standstill: bool,
     /// Compliance between the measured TCP and the constraint, in m/N: the grasp (tool) spring
     /// in series with the wall. A wrench F on the TCP deflects the held object's contact
     /// point by C·F from the TCP, so the filter samples p + C·F instead of p: the motion of
@@ -116,6 +121,7 @@ impl Default for TangentConfig {
             max_turn_rad: 100f64.to_radians(),
             contact_threshold_n: 1.0,
             blocked_angle_rad: 70f64.to_radians(),
+            blocked_only_at_standstill: false,
             compliance_m_per_n: 7e-5,
         }
     }

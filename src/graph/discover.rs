@@ -134,8 +134,23 @@ pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig
             _ => crate::control::FollowSpace::Mixed,
         };
         cfg.setpoint.lever_m_per_rad = slot.lever_m;
-        // A return spring in the slot (a gear lever's push-down) resists the whole way.
+        if cfg.space == crate::control::FollowSpace::Mixed {
+            // One translation and one rotation (a bayonet in z and about z): probe within
+            // their plane, and meet rotation and translation with one impedance on the lever.
+            if let [a, b] = slot.coords.as_slice() {
+                let along = |c: crate::spec::Coord| Direction {
+                    coord: c,
+                    positive: true,
+                };
+                let (t, r) = if a.is_rotation() { (*b, *a) } else { (*a, *b) };
+                cfg.frame.plane = Some([along(t), along(r)]);
+            }
+            cfg.impedance.lever_scaled_rotation = true;
+        }
+        // A return spring in the slot (a gear lever's push-down) resists the whole way: a start
+        // that keeps moving is a start, and a spring met head-on while moving is no wall.
         cfg.stop.advance_against_resistance = !slot.springs.is_empty();
+        cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
     }
     if let crate::world::schema::MechanismDef::Chain(_) = &world.mechanism {
         // The held handle turns the hand with it: a wrist held at its start orientation would

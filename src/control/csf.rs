@@ -93,6 +93,10 @@ use crate::math::{quat_exp, Pose, Vec3, Wrench};
 use crate::spec::{Direction, Probe};
 use crate::world::Measurement;
 
+/// Cosine of the largest angle between the motion since the last sample and the tangent for
+/// the robot to count as advancing along it (45°; see `TangentConfig::blocked_only_at_standstill`).
+const ADVANCE_MIN_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
 /// A part of the 6-D tangent below this share leaves its FS frame unchanged.
 const MIN_TANGENT_SHARE: f64 = 0.1;
 
@@ -673,13 +677,20 @@ impl CsfController {
 
     /// `true` if `tangent.blocked_only_at_standstill` is set and the robot advanced along its
     /// tangent since the previous sample by at least `tangent.min_speed_m_per_s` × the sample
-    /// period: a spring that resists a motion which goes on is no wall.
+    /// period, within 45° of it: a spring that resists a motion which goes on is no wall. A
+    /// robot stopped by a wall moves, if at all, sideways (a rebound, the probe sliding it
+    /// along the wall), and that stays blocked.
     fn advancing(&self, pose: &Pose) -> bool {
         let min_step_m = self.cfg.tangent.min_speed_m_per_s * self.cfg.tangent.sample_period_s;
-        self.cfg.tangent.blocked_only_at_standstill
-            && self
-                .last_sample
-                .is_some_and(|p| self.metric.delta(&p, pose).dot(&self.tangent) >= min_step_m)
+        let Some(previous) = self
+            .last_sample
+            .filter(|_| self.cfg.tangent.blocked_only_at_standstill)
+        else {
+            return false;
+        };
+        let step = self.metric.delta(&previous, pose);
+        let along = step.dot(&self.tangent);
+        along >= min_step_m && along >= ADVANCE_MIN_COS * step.norm()
     }
 
     /// `true` if the sensed wrench is a contact that meets the tangent head-on (within

@@ -146,11 +146,15 @@ pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig
                 cfg.frame.plane = Some([along(t), along(r)]);
             }
             cfg.impedance.lever_scaled_rotation = true;
+            // A bayonet's spring pushes it out all the way in, head-on against every push
+            // inwards: while the robot moves, that is no wall. (Not on the gearbox's 3-D lanes:
+            // there the creep into the return spring at a lane's end counted as moving, and
+            // the pass traced round the end instead of stalling.)
+            cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
         }
         // A return spring in the slot (a gear lever's push-down) resists the whole way: a start
-        // that keeps moving is a start, and a spring met head-on while moving is no wall.
+        // that keeps moving is a start.
         cfg.stop.advance_against_resistance = !slot.springs.is_empty();
-        cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
     }
     if let crate::world::schema::MechanismDef::Chain(_) = &world.mechanism {
         // The held handle turns the hand with it: a wrist held at its start orientation would
@@ -1519,6 +1523,11 @@ impl<'a> Run<'a> {
     /// Cut every pass at the places it passes into node-to-node edges.
     fn cut_edges(&mut self) {
         let tol = self.cfg.node_tolerance_m;
+        // A pass goes through a place where it comes within half the node tolerance of it, or
+        // within the path tolerance: the width within which two passes are one path is also
+        // how far off a place a pass through it may run (a bayonet's groove is 2 mm wide, its
+        // places 4 mm apart; in mazes half the node tolerance is the larger).
+        let radius = (0.5 * tol).max(self.cfg.path_tolerance_m);
         let lever = self.lever_m;
         let mut edges: Vec<DiscoveredEdge> = Vec::new();
         let passes = std::mem::take(&mut self.d.passes);
@@ -1535,10 +1544,10 @@ impl<'a> Run<'a> {
                     .iter()
                     .enumerate()
                     .filter(|(_, p)| {
-                        (pose.position_m - p.pose.position_m).norm_squared() < 0.25 * tol * tol
+                        (pose.position_m - p.pose.position_m).norm_squared() < radius * radius
                     })
                     .map(|(i, p)| (i, pose_distance(pose, &p.pose, lever)))
-                    .filter(|(_, d)| *d < tol * 0.5)
+                    .filter(|(_, d)| *d < radius)
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 match (near, current) {
                     (Some((p, d)), Some(c)) if p == c => {

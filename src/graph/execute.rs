@@ -186,12 +186,13 @@ impl ExecuteConfig {
     }
 
     /// The gains of the law: compliant (tangent-only) where the space follows, isotropic
-    /// hold elsewhere; damping from Eq. 9 in both.
+    /// hold elsewhere; damping from Eq. 9 in both (the followed rotation scaled from the
+    /// translation on the lever if `impedance.lever_scaled_rotation`).
     fn gains(&self) -> ImpedanceGains {
         let mut imp = self.impedance.clone();
         imp.stiffness_n_per_m.y = self.cross_stiffness_n_per_m;
         imp.stiffness_n_per_m.z = self.cross_stiffness_n_per_m;
-        let follow = imp.gains();
+        let follow = imp.gains_on_lever(self.lever_m_per_rad);
         let b = &self.impedance.desired_inertia_n_per_m;
         let bq = &self.impedance.desired_inertia_nm_per_rad;
         let hold = ImpedanceGains::isotropic(

@@ -455,13 +455,41 @@ fn gearbox_gears_and_push_down_are_found() {
 /// Reverse lies behind the push-down, along −y at the bottom, held down against the return
 /// spring by the −z probe.
 #[test]
-#[ignore = "open: the end of the reverse lane (p10) is not found; the corner at the reverse \
-            lane is found about 3 mm off the lane's centre line, and corridor starts, which \
-            fix that in mazes, are off for the gearbox's 3-D lanes (they made replays miss)"]
 fn gearbox_reverse_is_found() {
     let (world, _) = resolve_world("gearbox").unwrap();
     let missing = missing_truth_places(&world, 1, &["p9", "p10"]);
     assert!(missing.is_empty(), "not found: {missing:?}");
+}
+
+/// Without the push-down probe (only ±n), the lower lane is not followed to its end and
+/// reverse is not found: the push-down probing wrench is what finds it.
+#[test]
+fn gearbox_reverse_needs_the_push_down_probe() {
+    let (mut world, _) = resolve_world("gearbox").unwrap();
+    world.explore.probes.retain(|p| p.to_string() != "-z");
+    assert_eq!(world.explore.probes.len(), 2);
+    let missing = missing_truth_places(&world, 1, &["p10"]);
+    assert_eq!(missing, ["p10"], "reverse found without the -z probe");
+}
+
+/// The whole gearbox graph against its truth, nodes matched by position.
+#[test]
+#[ignore = "open: all 11 nodes are found (seeds 1-3), but two edges are missing: the 5th-gear \
+            junction is placed 6 mm into the 5th-gear lane's mouth, from where -x finds no \
+            motion (corridor starts are off for 3-D lanes), and no search direction leads up \
+            from the bottom of the push-down (+z is not searched; the return spring lifts it)"]
+fn gearbox_graph_matches_its_truth() {
+    let (world, _) = resolve_world("gearbox").unwrap();
+    for seed in [1, 2, 3] {
+        let c = compare_slot_world(&world, seed);
+        assert!(c.node_errors.is_empty(), "seed {seed}: {:?}", c.node_errors);
+        assert!(
+            c.missing.is_empty() && c.extra.is_empty(),
+            "seed {seed}: edges missing {:?}, extra {:?}",
+            c.missing,
+            c.extra
+        );
+    }
 }
 
 /// The passes of discovery on one built-in world, with rotations (`WORLD=bayonet`, `SEED=1`),

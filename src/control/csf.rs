@@ -983,6 +983,105 @@ mod tests {
         assert!(w.force_n.norm() < 1e-12);
     }
 
+    /// The bayonet's configuration: the (z, rz) plane, rotation on a 0.03 m lever.
+    fn bayonet_config() -> CsfConfig {
+        let mut cfg = CsfConfig {
+            space: FollowSpace::Mixed,
+            ..CsfConfig::default()
+        };
+        cfg.frame.plane = Some(["+z".parse().unwrap(), "+rz".parse().unwrap()]);
+        cfg.impedance.lever_scaled_rotation = true;
+        cfg.setpoint.lever_m_per_rad = 0.03;
+        cfg
+    }
+
+    #[test]
+    fn plane_normal_turns_the_tangent_by_90_degrees_in_the_plane() {
+        let (z, rz) = (
+            direction6("+z".parse().unwrap()),
+            direction6("+rz".parse().unwrap()),
+        );
+        // Along −z the normal is −rz; along +rz it is −z; a part outside the plane is dropped.
+        let t = direction6("-z".parse().unwrap());
+        assert!((plane_normal(&t, &z, &rz).unwrap() + rz).norm() < 1e-12);
+        let t = direction6("+rz".parse().unwrap());
+        assert!((plane_normal(&t, &z, &rz).unwrap() + z).norm() < 1e-12);
+        let t = Vec6::new(1.0, 0.0, 3.0, 0.0, 0.0, 4.0) / 26f64.sqrt();
+        let n = plane_normal(&t, &z, &rz).unwrap();
+        assert!(
+            (n - Vec6::new(0.0, 0.0, -0.8, 0.0, 0.0, 0.6)).norm() < 1e-12,
+            "{n:?}"
+        );
+        assert!(plane_normal(&direction6("+x".parse().unwrap()), &z, &rz).is_none());
+    }
+
+    #[test]
+    fn a_plane_probe_turns_about_z_while_pushing_along_z() {
+        let mut c = CsfController::new(&bayonet_config(), 0.001).unwrap();
+        let m = at_rest(0.0);
+        c.reset(&m, "-z".parse().unwrap()).unwrap();
+        c.set_probe("-n".parse().unwrap());
+        c.begin_following();
+        c.command(&m);
+        // Along −z, +n is −rz, so −n is a 0.1 Nm torque about +z and no force.
+        let p = c.probing_wrench();
+        assert!(
+            (p.torque_nm - Vec3::new(0.0, 0.0, 0.1)).norm() < 1e-12,
+            "{p:?}"
+        );
+        assert!(p.force_n.norm() < 1e-12, "{p:?}");
+    }
+
+    #[test]
+    fn lever_scaled_rotation_leads_with_the_translational_force_on_the_lever() {
+        let mut c = CsfController::new(&bayonet_config(), 0.001).unwrap();
+        let m = at_rest(0.0);
+        c.reset(&m, "+rz".parse().unwrap()).unwrap();
+        let mut w = Wrench::ZERO;
+        for _ in 0..1000 {
+            w = c.command(&m);
+        }
+        // Lead 5 mm on the 0.03 m lever = 0.1667 rad; K_q = 2000 N/m · (0.03 m)² = 1.8 Nm/rad
+        // → 0.3 Nm, i.e. 10 N at the lever, as the 10 N of a translational lead.
+        assert!(
+            (w.torque_nm - Vec3::new(0.0, 0.0, 0.3)).norm() < 1e-9,
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_spring_met_head_on_while_moving_is_no_wall() {
+        let mut cfg = CsfConfig::default();
+        cfg.tangent.blocked_only_at_standstill = true;
+        let mut c = CsfController::new(&cfg, 0.001).unwrap();
+        let pushed = |x: f64| Measurement {
+            pose: Pose::from_position(Vec3::new(x, 0.0, 0.0)),
+            wrench: Wrench {
+                force_n: Vec3::new(-3.0, 0.0, 0.0),
+                torque_nm: Vec3::zeros(),
+            },
+            ..Measurement::default()
+        };
+        c.reset(&pushed(0.0), "+x".parse().unwrap()).unwrap();
+        // 3 N against +x; two samples 10 ms apart, 0.5 mm on: advancing, not blocked.
+        for k in 0..=10 {
+            c.command(&pushed(if k < 10 { 0.0 } else { 0.0005 }));
+        }
+        assert!(!c.blocked());
+        // The same wrench at a standstill is a wall.
+        for _ in 0..20 {
+            c.command(&pushed(0.0005));
+        }
+        assert!(c.blocked());
+        // Without the option, the moving robot counts as blocked too.
+        let mut c = CsfController::new(&CsfConfig::default(), 0.001).unwrap();
+        c.reset(&pushed(0.0), "+x".parse().unwrap()).unwrap();
+        for k in 0..=10 {
+            c.command(&pushed(if k < 10 { 0.0 } else { 0.0005 }));
+        }
+        assert!(c.blocked());
+    }
+
     #[test]
     fn rejects_bad_config_and_directions_outside_the_space() {
         let mut cfg = CsfConfig::default();

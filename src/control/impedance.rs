@@ -216,6 +216,25 @@ pub fn impedance_wrench(
 mod tests {
     use super::*;
     use crate::math::{Mat3, Quat};
+
+    #[test]
+    fn lever_scaled_rotation_is_the_translation_times_the_lever_squared() {
+        let cfg = ImpedanceConfig {
+            lever_scaled_rotation: true,
+            ..ImpedanceConfig::default()
+        };
+        let g = cfg.gains_on_lever(0.03);
+        // K_q = 2000 · 0.03² = 1.8 Nm/rad; D_q = 2√(2000 + 2000) · 0.03² = 0.113842 N m s/rad
+        // along t, 2√30 000 · 0.03² = 0.311769 across.
+        assert!((g.stiffness_nm_per_rad - Vec3::new(1.8, 0.0, 0.0)).norm() < 1e-12);
+        assert!((g.damping_nm_s_per_rad.x - 0.113842).abs() < 1e-6, "{g:?}");
+        assert!((g.damping_nm_s_per_rad.y - 0.311769).abs() < 1e-6, "{g:?}");
+        // Off (the default), the lever changes nothing.
+        assert_eq!(
+            ImpedanceConfig::default().gains_on_lever(0.03),
+            ImpedanceConfig::default().gains()
+        );
+    }
     use proptest::prelude::*;
 
     #[test]

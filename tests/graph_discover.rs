@@ -699,19 +699,20 @@ fn diagnose_slot_world_against_truth() {
 /// The bayonet (Simonič 2024, Sec. 4.4), a slot in (z, rotation about z): discovery finds the
 /// start, the turn junction, the dead end beyond it, the corner after the turn and the notch
 /// with the goal signal on, and the edges of push, turn and pull, nodes matched by their slot
-/// coordinates (the turn is 18 mm of arc on the 0.03 m lever). Seed 1; seeds 2 and 3 are not
-/// yet exact (see `diagnose_slot_world_against_truth`).
+/// coordinates (the turn is 18 mm of arc on the 0.03 m lever), for seeds 1–3.
 #[test]
 fn bayonet_push_turn_pull_and_the_dead_end_are_found() {
     let (world, _) = resolve_world("bayonet").unwrap();
-    let c = compare_slot_world(&world, 1);
-    assert!(c.node_errors.is_empty(), "{:?}", c.node_errors);
-    assert!(
-        c.missing.is_empty() && c.extra.is_empty(),
-        "edges: missing {:?}, extra {:?}",
-        c.missing,
-        c.extra
-    );
-    assert!(c.target_found, "the goal signal was seen");
-    assert_eq!(c.map.len(), 5);
+    for seed in [1, 2, 3] {
+        let c = compare_slot_world(&world, seed);
+        assert!(c.node_errors.is_empty(), "seed {seed}: {:?}", c.node_errors);
+        assert!(
+            c.missing.is_empty() && c.extra.is_empty(),
+            "seed {seed}: edges missing {:?}, extra {:?}",
+            c.missing,
+            c.extra
+        );
+        assert!(c.target_found, "seed {seed}: the goal signal was not seen");
+        assert_eq!(c.map.len(), 5);
+    }
 }

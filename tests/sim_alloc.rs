@@ -8,7 +8,8 @@ use alloc_counter::{allocations, Counting};
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-use contex::control::{CsfConfig, CsfController};
+use contex::control::CsfController;
+use contex::graph::csf_config_for_world;
 use contex::world::{resolve_world, Plant, Sim};
 
 #[test]
@@ -23,7 +24,10 @@ fn plant_and_controller_steps_do_not_allocate() {
     ] {
         let (def, _) = resolve_world(name).unwrap();
         let mut sim = Sim::new(&def, 1);
-        let mut ctl = CsfController::new(&CsfConfig::default(), sim.control_period_s()).unwrap();
+        // The world's own controller (the bayonet's light tool axis needs its lever-scaled
+        // rotational gains).
+        let mut ctl =
+            CsfController::new(&csf_config_for_world(&def), sim.control_period_s()).unwrap();
         let mut m = sim.measurement();
         ctl.reset(&m, "+x".parse().unwrap()).unwrap();
         ctl.set_probe("+n".parse().unwrap());

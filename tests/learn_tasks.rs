@@ -249,10 +249,12 @@ fn goal_sequence_rejects_no_goals_and_unknown_states() {
         GoalSequence::new(gearbox(), 0, never),
         Err(TaskError::NoGoals)
     ));
+    // Six inner states and one goal: states 0..12 (two stages); 12 is beyond them.
     let task = GoalSequence::new(gearbox(), 1, never).unwrap();
     let mut out = Vec::new();
+    assert!(task.actions(StateId(11), &mut out).is_ok());
     assert!(matches!(
-        task.actions(StateId(3), &mut out),
-        Err(TaskError::UnknownState(StateId(3)))
+        task.actions(StateId(12), &mut out),
+        Err(TaskError::UnknownState(StateId(12)))
     ));
 }

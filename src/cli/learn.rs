@@ -20,13 +20,13 @@ use contex::graph::{
 };
 use contex::learn::{
     bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many_observed, Band, BandConfig,
-    ConvergenceSummary, CostKind, EpisodeObserver, GraphEnv, LearningCurve, NodeId, OptimalCost,
-    PlotConfig, PlotSeries, QLambdaConfig, ReferenceLine, Reward, Runs, RunsConfig, Walk,
-    WalkConfig,
+    ConvergenceSummary, CostKind, Environment, EpisodeObserver, GoalIndex, GoalSequence, GraphEnv,
+    KnownOutcomes, LearningCurve, NodeId, OptimalCost, PlotConfig, PlotSeries, QLambdaConfig,
+    QTable, ReferenceLine, Reward, Runs, RunsConfig, SequenceOracle, StateId, Walk, WalkConfig,
 };
 use contex::record::{Tap, TappedPlant};
 use contex::world::schema::WorldDef;
-use contex::world::{load_world, resolve_world, world_to_ron, Sim};
+use contex::world::{load_world, resolve_world, task_goals, world_to_ron, Plant, Sim};
 
 use super::follow::csf_config_for;
 use super::output::{json, print, write_atomic};
@@ -102,6 +102,10 @@ pub struct LearnArgs {
     /// The goal reward.
     #[arg(long, value_enum, default_value = "inverse-steps")]
     reward: RewardArg,
+    /// Learn a task of the world file (`tasks`: goals to reach in order, e.g. the gearbox's
+    /// `shift-up`) instead of reaching the graph's target.
+    #[arg(long, value_name = "NAME")]
+    task: Option<String>,
     /// Write the learning curve (mean and 70 % band per episode) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
@@ -116,7 +120,7 @@ pub struct LearnArgs {
 }
 
 /// What to learn and how.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct LearnPlan {
     pub mode: Mode,
     pub algo: Algo,
@@ -124,6 +128,91 @@ pub struct LearnPlan {
     pub episodes: u32,
     pub seed: u64,
     pub reward: RewardArg,
+    /// A goal sequence (a task of the world file) instead of the graph's target.
+    pub task: Option<SequenceGoals>,
+}
+
+/// A [`GoalSequence`] over `E`, or why it could not be made.
+type TaskResult<E, F> =
+    std::result::Result<GoalSequence<E, F>, contex::learn::TaskError<<E as Environment>::Error>>;
+
+/// A task of the world file (`tasks`) over a graph: which learner states satisfy each of
+/// its goals, checked on the pose of the node the state stands for
+/// ([`contex::world::GoalRegion`]). States are numbered as a world environment over the
+/// graph numbers them (nodes, the lost state, the states blocked at a node), which is also
+/// the stride of the [`GoalSequence`], so that a table learned on the graph's recorded
+/// transitions drives the same task in the world.
+#[derive(Clone, Debug)]
+pub struct SequenceGoals {
+    /// The task's name.
+    pub name: String,
+    stride: u32,
+    /// `member[k][s]`: state s satisfies goal k.
+    member: std::rc::Rc<Vec<Vec<bool>>>,
+}
+
+impl SequenceGoals {
+    /// The goals of `world`'s task `name` on `graph`; an error names a goal no node of the
+    /// graph satisfies.
+    pub fn new(graph: &TaskGraph, world: &WorldDef, name: &str) -> Result<SequenceGoals> {
+        let regions = task_goals(world, name)?;
+        let view = graph.to_learn();
+        let lever = graph.config().lever_m;
+        let stride = 2 * view.nodes.len() as u32 + 1;
+        let task = world.tasks.iter().find(|t| t.name == name);
+        let mut member = Vec::with_capacity(regions.len());
+        for (k, region) in regions.iter().enumerate() {
+            let row: Vec<bool> = (0..stride)
+                .map(|s| {
+                    state_node(&view, s)
+                        .and_then(|n| graph.node(contex::graph::NodeId(n)))
+                        .is_some_and(|n| region.contains(&n.state.pose, lever))
+                })
+                .collect();
+            if !row.iter().any(|&b| b) {
+                let point = task
+                    .and_then(|t| t.goals.get(k))
+                    .map(|g| format!("{g:?}"))
+                    .unwrap_or_default();
+                bail!(
+                    "task `{name}` of world `{}`: goal {k} ({point}) is at no node of the discovered graph, so the task cannot be learned on it",
+                    world.name
+                );
+            }
+            member.push(row);
+        }
+        Ok(SequenceGoals {
+            name: name.to_string(),
+            stride,
+            member: std::rc::Rc::new(member),
+        })
+    }
+
+    /// Number of goals.
+    pub fn len(&self) -> usize {
+        self.member.len()
+    }
+
+    /// The inner (world-environment) state of a task state.
+    pub fn inner_state(&self, s: u32) -> u32 {
+        s % self.stride
+    }
+
+    /// `env` wrapped into the task.
+    pub fn wrap<E: Environment>(
+        &self,
+        env: E,
+    ) -> TaskResult<E, impl Fn(&E, StateId, GoalIndex) -> bool> {
+        let member = self.member.clone();
+        let is_goal = move |_: &E, s: StateId, k: GoalIndex| {
+            member
+                .get(k.0 as usize)
+                .and_then(|row| row.get(s.index()))
+                .copied()
+                .unwrap_or(false)
+        };
+        GoalSequence::with_stride(env, self.member.len() as u32, self.stride, is_goal)
+    }
 }
 
 /// The greedy walk after learning, as graph node and edge ids.
@@ -151,6 +240,9 @@ pub struct LearnOutcome {
     pub runs: u32,
     pub episodes: u32,
     pub seed: u64,
+    /// The goal sequence learned (a task of the world file), `null` for the graph's target.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task: Option<String>,
     /// The optimal walk on the κ-history graph, in edges (`null` if the goal is unreachable).
     pub optimal_edges: Option<u32>,
     /// World mode: the fewest edges on average of a policy sure to reach the goal, over the
@@ -299,7 +391,8 @@ pub fn forced_chance(world: &WorldDef, value: bool) -> Option<WorldDef> {
 pub fn successes_by_draw(
     graph: &TaskGraph,
     world: &WorldDef,
-    tables: &[contex::learn::QTable],
+    goals: Option<&SequenceGoals>,
+    tables: &[QTable],
     seed: u64,
 ) -> Result<Option<[u32; 2]>> {
     let mut out = [0u32; 2];
@@ -308,21 +401,59 @@ pub fn successes_by_draw(
             return Ok(None);
         };
         for (r, table) in tables.iter().enumerate() {
-            let mut env = WorldEnv::new(
-                graph.clone(),
-                Sim::new(&w, sim_seed(seed, r as u32) ^ 2),
-                execute_config_for(&w),
-            );
-            let walk = greedy_walk(
-                &mut env,
-                table,
-                &WalkConfig::default(),
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            )?;
-            out[i] += u32::from(walk.reached_goal());
+            let plant = Sim::new(&w, sim_seed(seed, r as u32) ^ 2);
+            let (walk, _) = execute_policy(graph, &w, goals, table, plant, seed)?;
+            out[i] += u32::from(walk.success);
         }
     }
     Ok(Some(out))
+}
+
+/// Execute `table`'s greedy policy once, in a fresh episode of `world` on `plant`, for the
+/// task `goals` (the graph's targets if `None`); the walk as graph nodes and edges, and the
+/// transitions by outcome.
+pub fn execute_policy<P: Plant>(
+    graph: &TaskGraph,
+    world: &WorldDef,
+    goals: Option<&SequenceGoals>,
+    table: &QTable,
+    plant: P,
+    walk_seed: u64,
+) -> Result<(WalkReport, TransitionCounts)> {
+    let view = graph.to_learn();
+    let mut env = WorldEnv::new(graph.clone(), plant, execute_config_for(world));
+    let mut rng = ChaCha8Rng::seed_from_u64(walk_seed);
+    let cfg = WalkConfig::default();
+    let (walk, counts) = match goals {
+        None => {
+            let walk = greedy_walk(&mut env, table, &cfg, &mut rng)?;
+            (walk, env.counts())
+        }
+        Some(g) => {
+            let mut task = g.wrap(env)?;
+            let walk = greedy_walk(&mut task, table, &cfg, &mut rng)?;
+            (walk, task.inner().counts())
+        }
+    };
+    Ok((report_walk(&view, goals, &walk), counts))
+}
+
+/// `walk` (over world-environment states, or task states of `goals`) as graph nodes and
+/// edges.
+fn report_walk(
+    view: &contex::graph::LearnView,
+    goals: Option<&SequenceGoals>,
+    walk: &Walk,
+) -> WalkReport {
+    let inner = |s: u32| goals.map_or(s, |g| g.inner_state(s));
+    walk_report(
+        walk,
+        |s| state_node(view, inner(s)),
+        |a| {
+            view.graph_edge(contex::learn::EdgeId(a))
+                .map_or(u32::MAX, |e| e.0)
+        },
+    )
 }
 
 /// Robot time summaries of a batch: all episodes per run, and up to convergence.
@@ -362,6 +493,9 @@ pub fn learn_observed(
     tap: &Tap,
     observer: &mut dyn EpisodeObserver,
 ) -> Result<LearnOutcome> {
+    if let Some(goals) = &plan.task {
+        return learn_sequence(graph, world, plan, goals, tap, observer);
+    }
     let view = graph.to_learn();
     if view.targets.is_empty() {
         bail!("the task graph has no target node: discovery never saw the goal signal, so there is nothing to learn");
@@ -395,6 +529,7 @@ pub fn learn_observed(
         runs: plan.runs,
         episodes: plan.episodes,
         seed: plan.seed,
+        task: None,
         optimal_edges,
         optimal_expected_edges: None,
         convergence: None,
@@ -438,13 +573,7 @@ pub fn learn_observed(
                             execute_config_for(w),
                         );
                         let walk = replay(&mut env, &actions, &mut walk_rng)?;
-                        let c = env.counts();
-                        outcome.transitions.executed += c.executed;
-                        outcome.transitions.expected += c.expected;
-                        outcome.transitions.unexpected += c.unexpected;
-                        outcome.transitions.missed += c.missed;
-                        outcome.transitions.blocked += c.blocked;
-                        outcome.transitions.blocked += c.blocked;
+                        add_counts(&mut outcome.transitions, env.counts());
                         walk
                     }
                     _ => replay(&mut penv.clone(), &actions, &mut walk_rng)?,
@@ -537,12 +666,7 @@ pub fn learn_observed(
                         all.optimal_cost(contex::learn::StateId(view.start.0));
                 }
                 for (r, (run, env)) in runs.runs.iter().zip(envs.iter_mut()).enumerate() {
-                    let c = env.counts();
-                    outcome.transitions.executed += c.executed;
-                    outcome.transitions.expected += c.expected;
-                    outcome.transitions.unexpected += c.unexpected;
-                    outcome.transitions.missed += c.missed;
-                    outcome.transitions.blocked += c.blocked;
+                    add_counts(&mut outcome.transitions, env.counts());
                     let walk = greedy_walk(
                         env,
                         &run.table,
@@ -605,6 +729,174 @@ pub fn learn_observed(
         }
     }
     Ok(outcome)
+}
+
+/// [`learn_observed`] for a goal sequence (`plan.task`): Q(λ) or Q over the task states
+/// (node, next goal) of [`GoalSequence`], judged by [`SequenceOracle`]; the shortest-path
+/// baseline plans leg by leg on the place graph.
+fn learn_sequence(
+    graph: &TaskGraph,
+    world: Option<&WorldDef>,
+    plan: &LearnPlan,
+    goals: &SequenceGoals,
+    tap: &Tap,
+    observer: &mut dyn EpisodeObserver,
+) -> Result<LearnOutcome> {
+    let Some(w) = world else {
+        bail!(
+            "the task `{}` is defined by the world file: pass the world the graph was discovered in",
+            goals.name
+        );
+    };
+    let view = graph.to_learn();
+    // The inner environment's own goal does not matter: the sequence defines the task.
+    let model = GraphEnv::new(view.edges.clone(), view.start, view.start)?;
+    let optimal = SequenceOracle::optimal_cost(&goals.wrap(model.clone())?);
+    let mut outcome = LearnOutcome {
+        algo: plan.algo,
+        mode: plan.mode,
+        runs: plan.runs,
+        episodes: plan.episodes,
+        seed: plan.seed,
+        task: Some(goals.name.clone()),
+        optimal_edges: optimal.map(|e| e.round() as u32),
+        optimal_expected_edges: None,
+        convergence: None,
+        final_successes: 0,
+        robot_time_s: None,
+        robot_time_to_converge_s: None,
+        transitions: TransitionCounts::default(),
+        walk: None,
+        curve: None,
+        tables: Vec::new(),
+    };
+    let runs_cfg = RunsConfig {
+        runs: plan.runs,
+        episodes: plan.episodes,
+    };
+    let learner = learner_config(plan);
+    let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
+    let band = BandConfig::default();
+    let exec = execute_config_for(w);
+    let seed = plan.seed;
+    let plant =
+        |r: u32, salt: u64| TappedPlant::new(Sim::new(w, sim_seed(seed, r) ^ salt), tap.clone());
+    match (plan.algo, plan.mode) {
+        (Algo::FlatQ, _) => bail!(
+            "{} does not take a goal sequence (--task): its grid states know no graph nodes to check goals on",
+            plan.algo.label()
+        ),
+        (Algo::ShortestPath, _) => {
+            let places = place_graph(graph, 1e-6)?;
+            let pgoals = SequenceGoals::new(&places, w, &goals.name)?;
+            let pview = places.to_learn();
+            let actions = sequence_plan(&pview, &pgoals)
+                .with_context(|| format!("no walk through the goals of task `{}` on the place graph", goals.name))?;
+            let mut times = Vec::new();
+            for r in 0..plan.runs {
+                let mut walk_rng = ChaCha8Rng::seed_from_u64(sim_seed(seed, r));
+                let env = WorldEnv::new(places.clone(), plant(r, 0), exec.clone());
+                let mut task = pgoals.wrap(env)?;
+                let walk = replay(&mut task, &actions, &mut walk_rng)?;
+                add_counts(&mut outcome.transitions, task.inner().counts());
+                outcome.final_successes += u32::from(walk.reached_goal());
+                times.push(walk.cost.robot_time_s);
+                if r == 0 {
+                    outcome.walk = Some(report_walk(&pview, Some(&pgoals), &walk));
+                }
+            }
+            outcome.robot_time_s = Band::of(&times, &band);
+        }
+        (Algo::QLambda | Algo::Q, Mode::Graph) => {
+            let (runs, _) = run_many_observed(
+                &learner,
+                &runs_cfg,
+                |_| goals.wrap(model.clone()),
+                &mut SequenceOracle::default(),
+                observer,
+                &mut rng,
+            )?;
+            finish(&mut outcome, &runs, &band);
+            for (r, run) in runs.runs.iter().enumerate() {
+                let (walk, _) =
+                    execute_policy(graph, w, Some(goals), &run.table, plant(r as u32, 1), run.seed)?;
+                record_report(&mut outcome, r, walk);
+            }
+        }
+        (Algo::QLambda | Algo::Q, Mode::World) => {
+            let (runs, mut envs) = run_many_observed(
+                &learner,
+                &runs_cfg,
+                |r| goals.wrap(WorldEnv::new(graph.clone(), plant(r.0, 0), exec.clone())),
+                &mut SequenceOracle::default(),
+                observer,
+                &mut rng,
+            )?;
+            finish(&mut outcome, &runs, &band);
+            if let Some((first, rest)) = envs.split_first() {
+                let mut all = first.inner().outcome_model();
+                for env in rest {
+                    for (s, a, n, c) in env.inner().observed() {
+                        all.add_count(s, a, n, c);
+                    }
+                }
+                outcome.optimal_expected_edges = first
+                    .start_state(first.inner().start_state())
+                    .and_then(|start| first.lift(&all).optimal_cost(start));
+            }
+            for (r, (run, env)) in runs.runs.iter().zip(envs.iter_mut()).enumerate() {
+                add_counts(&mut outcome.transitions, env.inner().counts());
+                let walk = greedy_walk(
+                    env,
+                    &run.table,
+                    &WalkConfig::default(),
+                    &mut ChaCha8Rng::seed_from_u64(run.seed),
+                )?;
+                record_report(&mut outcome, r, report_walk(&view, Some(goals), &walk));
+            }
+        }
+    }
+    Ok(outcome)
+}
+
+/// The shortest walk through the goals in order, leg by leg: from where the last leg ended,
+/// the fewest edges (BFS) to a node of the next goal. Exact where each goal is one node.
+fn sequence_plan(
+    view: &contex::graph::LearnView,
+    goals: &SequenceGoals,
+) -> Option<Vec<contex::learn::ActionId>> {
+    let mut at = view.start;
+    let mut actions = Vec::new();
+    for row in goals.member.iter() {
+        if row.get(at.0 as usize).copied().unwrap_or(false) {
+            continue;
+        }
+        let leg = view
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| row.get(i).copied().unwrap_or(false))
+            .filter_map(|(i, _)| bfs_path(&view.edges, at, NodeId(i as u32)).ok().flatten())
+            .min_by_key(|p| p.edges.len())?;
+        at = *leg.nodes.last()?;
+        actions.extend(leg.actions());
+    }
+    Some(actions)
+}
+
+fn add_counts(sum: &mut TransitionCounts, c: TransitionCounts) {
+    sum.executed += c.executed;
+    sum.expected += c.expected;
+    sum.unexpected += c.unexpected;
+    sum.missed += c.missed;
+    sum.blocked += c.blocked;
+}
+
+fn record_report(outcome: &mut LearnOutcome, r: usize, walk: WalkReport) {
+    outcome.final_successes += u32::from(walk.success);
+    if r == 0 {
+        outcome.walk = Some(walk);
+    }
 }
 
 fn finish(outcome: &mut LearnOutcome, runs: &Runs, band: &BandConfig) {
@@ -772,7 +1064,7 @@ pub fn summary_text(o: &LearnOutcome) -> String {
 pub fn run(a: LearnArgs) -> Result<()> {
     let origin = a.graph.display().to_string();
     let graph = TaskGraph::load(&a.graph)?;
-    let needs_world = a.mode == Mode::World || a.algo == Algo::FlatQ;
+    let needs_world = a.mode == Mode::World || a.algo == Algo::FlatQ || a.task.is_some();
     let world = if needs_world || a.world.is_some() {
         Some(world_for(&graph, a.world.as_ref(), &origin)?)
     } else {
@@ -783,6 +1075,10 @@ pub fn run(a: LearnArgs) -> Result<()> {
             bail!("{field} must be at least 1");
         }
     }
+    let task = match (&a.task, &world) {
+        (Some(name), Some(w)) => Some(SequenceGoals::new(&graph, w, name)?),
+        _ => None,
+    };
     let plan = LearnPlan {
         mode: a.mode,
         algo: a.algo,
@@ -790,6 +1086,7 @@ pub fn run(a: LearnArgs) -> Result<()> {
         episodes: a.episodes,
         seed: a.seed,
         reward: a.reward,
+        task,
     };
     let tap = a.record.tap(contex::record::Stamp::default())?;
     if let Some(w) = &world {

@@ -10,7 +10,9 @@ use clap::Args;
 use contex::learn::{Band, ConvergenceSummary};
 use contex::world::resolve_world;
 
-use super::learn::{learn, successes_by_draw, Algo, LearnOutcome, LearnPlan, Mode, RewardArg};
+use super::learn::{
+    learn, successes_by_draw, Algo, LearnOutcome, LearnPlan, Mode, RewardArg, SequenceGoals,
+};
 use super::output::print;
 use super::run::explore;
 
@@ -25,6 +27,10 @@ pub struct ResultsArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Run only these experiments (world names, comma-separated), for a quick look; the
+    /// output is then not the whole of docs/RESULTS.md.
+    #[arg(long, value_delimiter = ',', value_name = "WORLD,...")]
+    only: Vec<String>,
 }
 
 struct Experiment {
@@ -39,6 +45,8 @@ struct Experiment {
     note: &'static str,
     /// What of the paper's experiment is not reproduced, for the closing list.
     gap: Option<&'static str>,
+    /// A task of the world file learned instead of the world's single goal.
+    task: Option<&'static str>,
 }
 
 const MAZE_NOTE: &str = "With the paper's reward 20/k the greedy policy keeps flipping between episodes: a long exploratory episode pays little at the goal, and with α = 0.9 that pulls the values near the goal down (the reward depends on the whole episode, so it is not Markov). \"Optimal and stays so\" is therefore reached late, far from the paper's ≤ 5; the cost per episode itself falls near the optimum within a few episodes (see `contex run`'s curve.svg). A constant reward of 20, with γ alone preferring short walks, converges after the first successful episode. We keep the paper's reward as the default and report both.";
@@ -54,6 +62,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         world_batch: None,
         note: MAZE_NOTE,
         gap: None,
+        task: None,
     },
     Experiment {
         world: "maze-locked",
@@ -62,6 +71,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         world_batch: None,
         note: LOCKED_NOTE,
         gap: None,
+        task: None,
     },
     Experiment {
         world: "door",
@@ -70,6 +80,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         world_batch: None,
         note: DOOR_NOTE,
         gap: None,
+        task: None,
     },
     Experiment {
         world: "gearbox",
@@ -77,7 +88,8 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: false,
         world_batch: None,
         note: GEARBOX_NOTE,
-        gap: Some("gearbox (the shift sequence)"),
+        gap: None,
+        task: Some("shift-up"),
     },
     Experiment {
         world: "bayonet",
@@ -86,6 +98,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         world_batch: Some((2, 10)),
         note: "",
         gap: None,
+        task: None,
     },
 ];
 
@@ -159,7 +172,21 @@ grid of the measured position, moves of one cell by the impedance controller, no
         seed = a.seed
     );
     let mut uncovered = Vec::new();
-    for x in &EXPERIMENTS {
+    if let Some(bad) = a
+        .only
+        .iter()
+        .find(|w| !EXPERIMENTS.iter().any(|x| x.world == w.as_str()))
+    {
+        let known: Vec<&str> = EXPERIMENTS.iter().map(|x| x.world).collect();
+        anyhow::bail!(
+            "--only: `{bad}` is not an experiment ({})",
+            known.join(", ")
+        );
+    }
+    for x in EXPERIMENTS
+        .iter()
+        .filter(|x| a.only.is_empty() || a.only.iter().any(|w| w == x.world))
+    {
         let (world, _) = resolve_world(x.world)?;
         let _ = writeln!(s, "## {}\n\nPaper: {}.\n", x.world, x.paper);
         if let Some(gap) = x.gap {
@@ -186,7 +213,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
             graph.statistics.robot_time_s,
             graph.statistics.passes
         );
-        if graph.targets().is_empty() {
+        if graph.targets().is_empty() && x.task.is_none() {
             let _ = writeln!(s, "**Not covered:** discovery never saw the goal signal, so the graph has no target to learn.\n");
             uncovered.push(x.world.to_string());
             continue;
@@ -194,6 +221,25 @@ grid of the measured position, moves of one cell by the impedance controller, no
         let (wr, we) = x.world_batch.unwrap_or((a.runs, a.episodes));
         if x.world_batch.is_some() {
             let _ = writeln!(s, "World-mode learners here run {wr} runs × {we} episodes only (each failing episode runs to the 200-step limit).\n");
+        }
+        let task = match x.task {
+            Some(name) => match SequenceGoals::new(&graph, &world, name) {
+                Ok(t) => Some(t),
+                Err(e) => {
+                    let _ = writeln!(s, "**Not covered:** {e:#}.\n");
+                    uncovered.push(x.world.to_string());
+                    continue;
+                }
+            },
+            None => None,
+        };
+        if let Some(t) = &task {
+            let _ = writeln!(
+                s,
+                "Task learned: `{}` of the world file, {} goals in order, rewarded on completion.\n",
+                t.name,
+                t.len()
+            );
         }
         let plan = |mode, algo, reward| LearnPlan {
             mode,
@@ -206,6 +252,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
             episodes: if mode == Mode::World { we } else { a.episodes },
             seed: a.seed,
             reward,
+            task: task.clone(),
         };
         let mut table = String::from(
             "| learner | episodes to converge | success | robot time to converge (s) | robot time, all episodes (s) |\n|---|---|---|---|---|\n",
@@ -256,7 +303,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
                     }
                     if p.algo == Algo::QLambda && p.reward == RewardArg::InverseSteps {
                         if let Some([never, always]) =
-                            successes_by_draw(&graph, &world, &o.tables, a.seed)?
+                            successes_by_draw(&graph, &world, task.as_ref(), &o.tables, a.seed)?
                         {
                             let _ = writeln!(s, "Q(λ), {:?} mode: the {} learned policies executed with every per-episode draw forced (the door locked / unlocked in every episode): {never}/{n} and {always}/{n} reach the goal.\n", p.mode, o.runs, n = o.runs);
                         }

@@ -7,21 +7,19 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use contex::dmp::DmpConfig;
-use contex::graph::{Discoverer, DotConfig, TaskGraph, WorldEnv, WorldHash, WorldId};
-use contex::learn::{curve_csv, greedy_walk, WalkConfig};
+use contex::graph::{Discoverer, DotConfig, TaskGraph, WorldHash, WorldId};
+use contex::learn::curve_csv;
 use contex::record::{Event, Recorder, Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_config_for, learn_observed, plot, state_node, successes_by_draw, summary_text, Algo,
-    LearnOutcome, LearnPlan, Mode, RewardArg, WalkReport,
+    execute_policy, learn_observed, plot, successes_by_draw, summary_text, Algo, LearnOutcome,
+    LearnPlan, Mode, RewardArg, SequenceGoals, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -48,6 +46,10 @@ pub struct RunArgs {
     /// The goal reward.
     #[arg(long, value_enum, default_value = "inverse-steps")]
     reward: RewardArg,
+    /// Learn a task of the world file (`tasks`: goals to reach in order, e.g. the gearbox's
+    /// `shift-up`) instead of reaching the world's goal.
+    #[arg(long, value_name = "NAME")]
+    task: Option<String>,
     /// Write graph.ron, graph.dot, curve.csv, curve.svg and summary.json here.
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
@@ -130,6 +132,11 @@ pub fn run(a: RunArgs) -> Result<()> {
         Tap::new(Box::new(sinks), start)
     };
     tap.graph(&graph);
+    let task = a
+        .task
+        .as_deref()
+        .map(|name| SequenceGoals::new(&graph, &world, name))
+        .transpose()?;
     let plan = LearnPlan {
         mode: a.mode,
         algo: Algo::QLambda,
@@ -137,6 +144,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         episodes: a.episodes,
         seed: a.seed,
         reward: a.reward,
+        task: task.clone(),
     };
     let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
     let outcome = learn_observed(&graph, Some(&world), &plan, &tap, &mut watch)
@@ -148,48 +156,25 @@ pub fn run(a: RunArgs) -> Result<()> {
         .first()
         .cloned()
         .context("the learning batch has no run")?;
-    let view = graph.to_learn();
-    let mut env = WorldEnv::new(
-        graph.clone(),
-        TappedPlant::new(Sim::new(&world, a.seed ^ 0xE7EC), tap.clone()),
-        execute_config_for(&world),
-    );
     tap.event(&Event::Message(
         "executing the learned policy (run 0) in a fresh episode",
     ));
-    let walk = greedy_walk(
-        &mut env,
+    let (execution, _) = execute_policy(
+        &graph,
+        &world,
+        task.as_ref(),
         &table,
-        &WalkConfig::default(),
-        &mut ChaCha8Rng::seed_from_u64(a.seed),
+        TappedPlant::new(Sim::new(&world, a.seed ^ 0xE7EC), tap.clone()),
+        a.seed,
     )?;
-    let execution = WalkReport {
-        nodes: walk
-            .states()
-            .iter()
-            .map(|s| state_node(&view, s.0))
-            .collect(),
-        edges: walk
-            .actions()
-            .iter()
-            .map(|e| {
-                view.graph_edge(contex::learn::EdgeId(e.0))
-                    .map_or(u32::MAX, |e| e.0)
-            })
-            .collect(),
-        success: walk.reached_goal(),
-        edges_count: walk.cost.edges,
-        length_m: walk.cost.length_m,
-        robot_time_s: walk.cost.robot_time_s,
-        end: format!("{:?}", walk.end),
-    };
-    tap.event(&Event::Message(if walk.reached_goal() {
+    tap.event(&Event::Message(if execution.success {
         "the learned policy reached the goal"
     } else {
         "the learned policy did not reach the goal"
     }));
     tap.finish()?;
-    let successes_by_draw = successes_by_draw(&graph, &world, &outcome.tables, a.seed)?;
+    let successes_by_draw =
+        successes_by_draw(&graph, &world, task.as_ref(), &outcome.tables, a.seed)?;
     let summary = RunSummary {
         world: world.name.clone(),
         discovery: Discovered {

@@ -11,7 +11,8 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::learn::{
-    self, ActionId, Environment, Oracle, OutcomeModel, QTable, StateId, StepCost, Transition,
+    self, ActionId, Environment, KnownOutcomes, Oracle, OutcomeModel, QTable, StateId, StepCost,
+    Transition,
 };
 use crate::world::{Plant, PlantError};
 
@@ -151,21 +152,6 @@ impl<P: Plant> WorldEnv<P> {
         self.observed.iter().map(|(&(s, a, n), &c)| (s, a, n, c))
     }
 
-    /// The outcome model of what this environment can do as far as it is known: every edge
-    /// of the graph with its recorded head (counted once), and every outcome executed in the
-    /// world, counted ([`OutcomeModel`]); goals are the graph's targets.
-    pub fn outcome_model(&self) -> OutcomeModel {
-        let goals: Vec<StateId> = self.view.targets.iter().map(|n| StateId(n.0)).collect();
-        let mut m = OutcomeModel::new(self.num_states(), &goals);
-        for (i, e) in self.view.edges.edges().iter().enumerate() {
-            m.add(StateId(e.from.0), ActionId(i as u32), StateId(e.to.0));
-        }
-        for (s, a, n, c) in self.observed() {
-            m.add_count(s, a, n, c);
-        }
-        m
-    }
-
     /// The id of the lost state.
     pub fn lost_state(&self) -> StateId {
         StateId(self.view.nodes.len() as u32)
@@ -215,6 +201,27 @@ impl<P: Plant> WorldEnv<P> {
     fn is_target(&self, node: Option<NodeId>) -> bool {
         node.and_then(|n| self.graph.node(n))
             .is_some_and(|n| n.is_target())
+    }
+}
+
+impl<P: Plant> KnownOutcomes for WorldEnv<P> {
+    /// The outcome model of what this environment can do as far as it is known: every edge
+    /// of the graph with its recorded head (counted once), and every outcome executed in the
+    /// world, counted ([`OutcomeModel`]); goals are the graph's targets.
+    fn outcome_model(&self) -> OutcomeModel {
+        let goals: Vec<StateId> = self.view.targets.iter().map(|n| StateId(n.0)).collect();
+        let mut m = OutcomeModel::new(self.num_states(), &goals);
+        for (i, e) in self.view.edges.edges().iter().enumerate() {
+            m.add(StateId(e.from.0), ActionId(i as u32), StateId(e.to.0));
+        }
+        for (s, a, n, c) in self.observed() {
+            m.add_count(s, a, n, c);
+        }
+        m
+    }
+
+    fn start_state(&self) -> StateId {
+        StateId(self.view.start.0)
     }
 }
 
@@ -329,7 +336,7 @@ impl<P: Plant> Oracle<WorldEnv<P>> for WorldOracle {
         _rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, WorldEnvError> {
         let model = env.outcome_model();
-        let start = StateId(env.view.start.0);
+        let start = env.start_state();
         Ok(Some(model.greedy_is_optimal(
             table,
             start,

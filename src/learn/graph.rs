@@ -9,6 +9,7 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use super::env::{ActionId, Environment, StateId, StepCost, Transition};
+use super::robust::{KnownOutcomes, OutcomeModel};
 
 /// A node of an [`EdgeList`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -216,6 +217,23 @@ impl GraphEnv {
     /// The (first) goal node.
     pub fn goal(&self) -> NodeId {
         self.goal
+    }
+}
+
+impl KnownOutcomes for GraphEnv {
+    /// Every edge with its head, counted once; goals are the goal nodes.
+    fn outcome_model(&self) -> OutcomeModel {
+        let mut goals = vec![StateId(self.goal.0)];
+        goals.extend(self.more_goals.iter().map(|g| StateId(g.0)));
+        let mut m = OutcomeModel::new(self.graph.num_nodes, &goals);
+        for (i, e) in self.graph.edges.iter().enumerate() {
+            m.add(StateId(e.from.0), ActionId(i as u32), StateId(e.to.0));
+        }
+        m
+    }
+
+    fn start_state(&self) -> StateId {
+        StateId(self.start.0)
     }
 }
 

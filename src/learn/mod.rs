@@ -62,9 +62,9 @@ pub use qlambda::{
     EpisodeEnd, EpisodeRecord, EpsilonGreedy, ExploreDecay, QLambda, QLambdaConfig, Reward,
     TraceKind,
 };
-pub use robust::OutcomeModel;
+pub use robust::{KnownOutcomes, OutcomeModel};
 pub use table::QTable;
-pub use task::{GoalIndex, GoalSequence, TaskError};
+pub use task::{GoalIndex, GoalSequence, SequenceOracle, TaskError};
 pub use walk::{
     greedy_walk, replay, ModelOracle, OptimalCost, Oracle, Walk, WalkConfig, WalkEnd, WalkStep,
 };

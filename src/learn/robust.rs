@@ -96,6 +96,16 @@ impl OutcomeModel {
         }
     }
 
+    /// Every (state, action, next, times seen) recorded, sorted by state, action and next.
+    pub fn outcomes(&self) -> impl Iterator<Item = (StateId, ActionId, StateId, u32)> + '_ {
+        self.outcomes.iter().map(|(&(s, a, n), &c)| (s, a, n, c))
+    }
+
+    /// The model's number of states.
+    pub fn num_states(&self) -> u32 {
+        self.num_states
+    }
+
     /// Number of distinct (state, action, next) triples recorded.
     pub fn len(&self) -> usize {
         self.outcomes.len()
@@ -161,17 +171,18 @@ impl OutcomeModel {
     /// V*(start): the fewest edges a policy needs on average to reach a goal, over the
     /// outcome frequencies recorded; `None` if no policy is sure to reach one.
     pub fn optimal_cost(&self, start: StateId) -> Option<f64> {
-        let pairs: Vec<(StateId, ActionId)> = {
-            let mut p: Vec<(StateId, ActionId)> =
-                self.outcomes.keys().map(|&(s, a, _)| (s, a)).collect();
-            p.dedup();
-            p
-        };
+        // The actions seen in each state, so that a sweep visits each pair once.
+        let mut actions: Vec<Vec<ActionId>> = vec![Vec::new(); self.num_states as usize];
+        for &(s, a, _) in self.outcomes.keys() {
+            let list = &mut actions[s.index()];
+            if list.last() != Some(&a) {
+                list.push(a);
+            }
+        }
         let v = self.iterate(|v, s| {
-            pairs
+            actions[s.index()]
                 .iter()
-                .filter(|(t, _)| *t == s)
-                .map(|&(_, a)| self.expected(v, s, a))
+                .map(|&a| self.expected(v, s, a))
                 .fold(f64::INFINITY, f64::min)
         });
         finite(v.get(start.index()).copied())
@@ -203,6 +214,16 @@ impl OutcomeModel {
             _ => false,
         }
     }
+}
+
+/// An environment that can say what its actions lead to, as far as it knows: the model an
+/// oracle judges a learned policy on without moving the robot
+/// ([`SequenceOracle`](super::SequenceOracle)).
+pub trait KnownOutcomes {
+    /// Every known outcome of every (state, action), counted, with the task's goals.
+    fn outcome_model(&self) -> OutcomeModel;
+    /// The state every episode starts in.
+    fn start_state(&self) -> StateId;
 }
 
 fn finite(v: Option<f64>) -> Option<f64> {

@@ -45,6 +45,7 @@ pub fn planar_slot_world(
             radius_m: 0.02,
         },
         explore: ExploreDef::default(),
+        tasks: Vec::new(),
         truth: None,
     }
 }

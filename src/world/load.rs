@@ -41,7 +41,7 @@ use std::path::Path;
 
 use crate::world::schema::{
     BlockDef, ChainDef, ConditionDef, DetentDef, GateDef, JointDef, MechanismDef, PoseDef, SlotDef,
-    TruthDef, WorldDef,
+    TaskDef, TruthDef, WorldDef,
 };
 
 /// Why a world could not be read, validated, generated or imported.
@@ -905,6 +905,52 @@ fn validate(w: &WorldDef) -> Check {
 
     if let Some(truth) = &w.truth {
         validate_truth(truth, w, &names)?;
+    }
+    validate_tasks(&w.tasks, &dims)
+}
+
+fn validate_tasks(tasks: &[TaskDef], dims: &Dims) -> Check {
+    let mut names = std::collections::BTreeMap::new();
+    for (i, t) in tasks.iter().enumerate() {
+        let f = format!("tasks[{i}]");
+        let valid_name = !t.name.is_empty()
+            && t.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+        if !valid_name {
+            return Err(problem(
+                format!("{f}.name"),
+                format!(
+                    "`{}` is not a task name (expected letters, digits, `-` and `_`, e.g. \"shift-up\")",
+                    t.name
+                ),
+            ));
+        }
+        if let Some(j) = names.insert(t.name.as_str(), i) {
+            return Err(problem(
+                format!("{f}.name"),
+                format!(
+                    "`{}` is also the name of task {j} (expected distinct names)",
+                    t.name
+                ),
+            ));
+        }
+        if t.goals.is_empty() {
+            return Err(problem(
+                format!("{f}.goals"),
+                "is empty (expected at least one goal, e.g. Near(point: [0.04, 0.05, 0.0], radius_m: 0.01))",
+            ));
+        }
+        for (k, g) in t.goals.iter().enumerate() {
+            let gf = format!("{f}.goals[{k}]");
+            if !matches!(g, ConditionDef::Near { .. }) {
+                return Err(problem(
+                    gf,
+                    "a task goal must be Near(point, radius_m): the learner checks it on the pose of the node reached, which knows no joint values or hidden state",
+                ));
+            }
+            condition(&gf, g, dims)?;
+        }
     }
     Ok(())
 }

@@ -255,6 +255,7 @@ impl MazeGrid {
                 radius_m: nm(0.1 * cell_m),
             },
             explore,
+            tasks: Vec::new(),
             truth: None,
         }
     }

@@ -17,6 +17,7 @@ mod plant;
 pub mod schema;
 mod sim;
 mod slot;
+mod task;
 pub mod truth;
 
 pub use chain::pose_from_def;
@@ -37,3 +38,4 @@ pub use maze::{
 pub use plant::{Measurement, Plant, PlantError};
 pub use sim::{Sim, TrueState};
 pub use slot::{SlotContact, SlotGeometry, SlotVec, MAX_SLOT_DIMS};
+pub use task::{task_goals, GoalRegion, TaskGoalError};

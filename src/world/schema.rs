@@ -59,6 +59,9 @@ pub struct WorldDef {
     /// What the explorer is told about this task.
     #[serde(default)]
     pub explore: ExploreDef,
+    /// Tasks beyond `goal`: goals to reach in order (`contex run WORLD --task NAME`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tasks: Vec<TaskDef>,
     /// Explicit ground truth (nodes and edges), for worlds whose topology cannot be derived
     /// from their geometry, such as a joint chain. Slot worlds derive theirs from the tube
     /// network when this is absent. Only `world::truth` reads it: the explorer and the
@@ -427,6 +430,27 @@ pub enum BlockDef {
         /// Extent of the barrier around `at` in m.
         radius_m: f64,
     },
+}
+
+/// A task beyond the world's single goal: goals to reach one after the other, such as the
+/// gearbox's shift sequence 1 → 2 → 3 → 4 → 5 (Simonič 2024, Sec. 4.3). The task is complete,
+/// and the learner rewarded, when the last goal is reached.
+///
+/// The learner checks a goal on the pose of the graph node it has reached, not on the
+/// simulator's state: a goal is a region a node's pose can lie in, so it works on the graph's
+/// recorded transitions as in the world, and on a real robot as in simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskDef {
+    /// Short name, e.g. `shift-up` (letters, digits and `-`).
+    pub name: String,
+    /// What the task is, in a sentence.
+    #[serde(default)]
+    pub description: String,
+    /// The goals in order, each `Near(point, radius_m)`: in slot coordinates for a slot
+    /// world (a node whose pose is within `radius_m` of the point, rotations counted as arc
+    /// length on the lever), the grip's world position for a chain world.
+    pub goals: Vec<ConditionDef>,
 }
 
 /// A condition on the mechanism's state. `Ever` and `Chance` hold hidden state: `Ever` latches

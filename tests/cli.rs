@@ -1,27 +1,13 @@
 //! End-to-end tests of the `contex` binary on the built-in worlds.
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    cli::scratch("cli", name)
 }
 
 #[test]

@@ -3,10 +3,13 @@
 //! Foxglove `PoseInFrame` JSON stream, both through the `mcap` crate's writer, not contex's
 //! recorder — are imported, fitted and replayed; damaged and foreign files give clear errors.
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
+
 use std::collections::BTreeMap;
 use std::io::Cursor;
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use contex::record::{read_pose_stream, ImportError, PoseStreamEncoding};
 
@@ -192,17 +195,8 @@ fn foreign_and_damaged_files_are_clear_errors() {
     assert!(e.to_string().contains("MCAP magic"), "{e}");
 }
 
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("demo");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    cli::scratch("demo", name)
 }
 
 #[test]

@@ -1,24 +1,19 @@
 //! `contex export`: the golden graph to DOT, RON and JSON; Graphviz renders the DOT; broken
 //! graph files give one-line errors, never a panic.
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
+use std::process::Command;
+
 mod graph_common;
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use graph_common::golden;
 
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("graph_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    cli::scratch("graph_cli", name)
 }
 
 fn example() -> String {

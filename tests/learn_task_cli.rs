@@ -2,24 +2,19 @@
 //! gearbox's shift-up, Simonič 2024, Sec. 4.3) learned on the discovered graph, and the errors
 //! a user meets on the way.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
 
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
+use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("learn_task_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    cli::scratch("learn_task_cli", name)
 }
 
-fn gearbox_graph() -> PathBuf {
-    let path = scratch("gearbox.ron");
+/// The discovered gearbox graph, in a file of each test's own.
+fn gearbox_graph(name: &str) -> PathBuf {
+    let path = scratch(name);
     let o = contex(&["explore", "gearbox", "-o", path.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     path
@@ -30,7 +25,7 @@ fn gearbox_graph() -> PathBuf {
 /// 12 edges. With the constant reward every run's greedy policy becomes that walk.
 #[test]
 fn the_shift_sequence_is_learned_on_the_gearbox_graph() {
-    let graph = gearbox_graph();
+    let graph = gearbox_graph("shift.ron");
     let csv = scratch("shift.csv");
     let o = contex(&[
         "learn",
@@ -59,7 +54,7 @@ fn the_shift_sequence_is_learned_on_the_gearbox_graph() {
 
 #[test]
 fn an_unknown_task_is_one_line_naming_the_known_ones_and_writes_nothing() {
-    let graph = gearbox_graph();
+    let graph = gearbox_graph("unknown.ron");
     let csv = scratch("unknown.csv");
     let _ = std::fs::remove_file(&csv);
     let o = contex(&[

@@ -3,20 +3,15 @@
 //! Q(λ) over κ = 1 states succeeds; `contex run` writes its outputs; a graph whose world
 //! hash does not match is refused.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
+use std::process::Output;
 
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
+use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("learn_world");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    cli::scratch("learn_world", name)
 }
 
 fn ok(out: &Output) -> serde_json::Value {

@@ -2,20 +2,15 @@
 //! `--quiet`, on `follow`, `explore`, `learn`, `run` and `skill train`; recording never
 //! changes what a command computes.
 
-use std::path::PathBuf;
+#[path = "common/cli.rs"]
+mod cli;
+use cli::*;
 use std::process::{Command, Output};
 
-fn contex(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_contex"))
-        .args(args)
-        .output()
-        .expect("the contex binary runs")
-}
+use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("record-cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
+    let p = cli::scratch("record-cli", name);
     let _ = std::fs::remove_file(&p);
     p
 }

@@ -173,3 +173,44 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
     assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
     assert_eq!(s["learning"]["final_successes"], 2, "{s}");
 }
+
+/// `--judge sure` asks less than the optimum of a world with hidden state: it never judges a
+/// run converged later, and learning itself is the same (same walks, same robot time).
+#[test]
+fn judging_by_sure_success_converges_no_later_than_by_the_optimum() {
+    let run = |judge: &str| {
+        ok(&contex(&[
+            "run",
+            "door",
+            "--runs",
+            "3",
+            "--episodes",
+            "15",
+            "--judge",
+            judge,
+            "--json",
+        ]))
+    };
+    let (optimal, sure) = (run("optimal"), run("sure"));
+    assert_eq!(sure["learning"]["judge"], "sure");
+    assert_eq!(
+        optimal["learning"]["robot_time_s"], sure["learning"]["robot_time_s"],
+        "the judge changed what was learned"
+    );
+    let (o, s) = (
+        &optimal["learning"]["convergence"],
+        &sure["learning"]["convergence"],
+    );
+    assert!(
+        s["converged"].as_u64() >= o["converged"].as_u64(),
+        "{o} {s}"
+    );
+    if let (Some(om), Some(sm)) = (o["median"].as_f64(), s["median"].as_f64()) {
+        assert!(sm <= om, "{o} {s}");
+    }
+    assert_eq!(
+        sure["successes_by_draw"],
+        serde_json::json!([3, 3]),
+        "{sure}"
+    );
+}

@@ -21,8 +21,9 @@ use contex::graph::{
 use contex::learn::{
     bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many_observed, Band, BandConfig,
     ConvergenceSummary, CostKind, Environment, EpisodeObserver, GoalIndex, GoalSequence, GraphEnv,
-    KnownOutcomes, LearningCurve, NodeId, OptimalCost, PlotConfig, PlotSeries, QLambdaConfig,
-    QTable, ReferenceLine, Reward, Runs, RunsConfig, SequenceOracle, StateId, Walk, WalkConfig,
+    KnownOutcomes, LearningCurve, NodeId, OptimalCost, PlotConfig, PlotSeries, PolicyCriterion,
+    QLambdaConfig, QTable, ReferenceLine, Reward, Runs, RunsConfig, SequenceOracle, StateId, Walk,
+    WalkConfig,
 };
 use contex::record::{Tap, TappedPlant};
 use contex::world::schema::WorldDef;
@@ -67,6 +68,36 @@ impl Algo {
     }
 }
 
+/// What "episodes to converge" asks of the greedy policy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JudgeArg {
+    /// Sure to reach the goal and as short on average as the best policy.
+    Optimal,
+    /// Sure to reach the goal, however long (one policy for a door locked or not).
+    Sure,
+}
+
+impl JudgeArg {
+    fn criterion(self) -> PolicyCriterion {
+        match self {
+            JudgeArg::Optimal => PolicyCriterion::Optimal,
+            JudgeArg::Sure => PolicyCriterion::Sure,
+        }
+    }
+
+    /// An oracle on a known optimal cost, or on reaching the goal at all.
+    fn on_cost(self, optimal: OptimalCost) -> OptimalCost {
+        match self {
+            JudgeArg::Optimal => optimal,
+            JudgeArg::Sure => OptimalCost {
+                optimal: f64::MAX,
+                ..optimal
+            },
+        }
+    }
+}
+
 /// The goal reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -106,6 +137,9 @@ pub struct LearnArgs {
     /// `shift-up`) instead of reaching the graph's target.
     #[arg(long, value_name = "NAME")]
     task: Option<String>,
+    /// What "episodes to converge" asks of the greedy policy.
+    #[arg(long, value_enum, default_value = "optimal")]
+    judge: JudgeArg,
     /// Write the learning curve (mean and 70 % band per episode) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
@@ -130,6 +164,8 @@ pub struct LearnPlan {
     pub reward: RewardArg,
     /// A goal sequence (a task of the world file) instead of the graph's target.
     pub task: Option<SequenceGoals>,
+    /// What "episodes to converge" asks of the greedy policy.
+    pub judge: JudgeArg,
 }
 
 /// A [`GoalSequence`] over `E`, or why it could not be made.
@@ -240,6 +276,8 @@ pub struct LearnOutcome {
     pub runs: u32,
     pub episodes: u32,
     pub seed: u64,
+    /// What "episodes to converge" asked of the greedy policy.
+    pub judge: JudgeArg,
     /// The goal sequence learned (a task of the world file), `null` for the graph's target.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub task: Option<String>,
@@ -517,7 +555,9 @@ pub fn learn_observed(
     };
     let learner = learner_config(plan);
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
-    let judge = OptimalCost::edges(optimal_edges.unwrap_or(u32::MAX));
+    let judge = plan
+        .judge
+        .on_cost(OptimalCost::edges(optimal_edges.unwrap_or(u32::MAX)));
     let mut outcome = LearnOutcome {
         algo: plan.algo,
         // Flat Q-learning has no graph to learn on: it always moves the robot.
@@ -529,6 +569,7 @@ pub fn learn_observed(
         runs: plan.runs,
         episodes: plan.episodes,
         seed: plan.seed,
+        judge: plan.judge,
         task: None,
         optimal_edges,
         optimal_expected_edges: None,
@@ -638,7 +679,7 @@ pub fn learn_observed(
                 let exec = execute_config_for(w);
                 // Judged on the outcomes known so far: hidden state can send an edge elsewhere
                 // than the recorded graph says (see `WorldOracle`).
-                let mut oracle = WorldOracle::new();
+                let mut oracle = WorldOracle::new(plan.judge.criterion());
                 let seed = plan.seed;
                 let (runs, mut envs) = run_many_observed(
                     &learner,
@@ -697,6 +738,7 @@ pub fn learn_observed(
             let cells = optimal_length.map_or(u32::MAX, |l| (l / cfg.cell_m).round() as u32);
             let mut judge = OptimalCost::edges(cells);
             judge.tolerance = 1.0;
+            let mut judge = plan.judge.on_cost(judge);
             let seed = plan.seed;
             let (runs, mut envs) = run_many_observed(
                 &learner,
@@ -758,6 +800,7 @@ fn learn_sequence(
         runs: plan.runs,
         episodes: plan.episodes,
         seed: plan.seed,
+        judge: plan.judge,
         task: Some(goals.name.clone()),
         optimal_edges: optimal.map(|e| e.round() as u32),
         optimal_expected_edges: None,
@@ -812,7 +855,10 @@ fn learn_sequence(
                 &learner,
                 &runs_cfg,
                 |_| goals.wrap(model.clone()),
-                &mut SequenceOracle::default(),
+                &mut SequenceOracle {
+                    criterion: plan.judge.criterion(),
+                    ..SequenceOracle::default()
+                },
                 observer,
                 &mut rng,
             )?;
@@ -828,7 +874,10 @@ fn learn_sequence(
                 &learner,
                 &runs_cfg,
                 |r| goals.wrap(WorldEnv::new(graph.clone(), plant(r.0, 0), exec.clone())),
-                &mut SequenceOracle::default(),
+                &mut SequenceOracle {
+                    criterion: plan.judge.criterion(),
+                    ..SequenceOracle::default()
+                },
                 observer,
                 &mut rng,
             )?;
@@ -1087,6 +1136,7 @@ pub fn run(a: LearnArgs) -> Result<()> {
         seed: a.seed,
         reward: a.reward,
         task,
+        judge: a.judge,
     };
     let tap = a.record.tap(contex::record::Stamp::default())?;
     if let Some(w) = &world {

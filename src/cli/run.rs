@@ -18,8 +18,8 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_policy, learn_observed, plot, successes_by_draw, summary_text, Algo, LearnOutcome,
-    LearnPlan, Mode, RewardArg, SequenceGoals, WalkReport,
+    execute_policy, learn_observed, plot, successes_by_draw, summary_text, Algo, JudgeArg,
+    LearnOutcome, LearnPlan, Mode, RewardArg, SequenceGoals, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -50,6 +50,9 @@ pub struct RunArgs {
     /// `shift-up`) instead of reaching the world's goal.
     #[arg(long, value_name = "NAME")]
     task: Option<String>,
+    /// What "episodes to converge" asks of the greedy policy.
+    #[arg(long, value_enum, default_value = "optimal")]
+    judge: JudgeArg,
     /// Write graph.ron, graph.dot, curve.csv, curve.svg and summary.json here.
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
@@ -145,6 +148,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         seed: a.seed,
         reward: a.reward,
         task: task.clone(),
+        judge: a.judge,
     };
     let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
     let outcome = learn_observed(&graph, Some(&world), &plan, &tap, &mut watch)

@@ -11,8 +11,8 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::learn::{
-    self, ActionId, Environment, KnownOutcomes, Oracle, OutcomeModel, QTable, StateId, StepCost,
-    Transition,
+    self, ActionId, Environment, KnownOutcomes, Oracle, OutcomeModel, PolicyCriterion, QTable,
+    StateId, StepCost, Transition,
 };
 use crate::world::{Plant, PlantError};
 
@@ -314,17 +314,24 @@ impl<P: Plant> Environment for WorldEnv<P> {
 /// the graph's shortest walk; where a gate or a lock drawn per episode sends an edge
 /// elsewhere, it is the walk that works in every case (the door: lift the handle first, or
 /// press and lift where the press failed, whichever is shorter on average).
+///
+/// With [`PolicyCriterion::Sure`] it asks less: sure to reach the goal, however long.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct WorldOracle {
     /// Stop the judged policy at tied greedy values (an untrained table is no policy).
     /// Default `true`, as [`learn::WalkConfig`].
     pub stop_at_ties: bool,
+    /// What the policy must do. Default [`PolicyCriterion::Optimal`].
+    pub criterion: PolicyCriterion,
 }
 
 impl WorldOracle {
-    /// The oracle with ties stopping the policy.
-    pub fn new() -> WorldOracle {
-        WorldOracle { stop_at_ties: true }
+    /// The oracle of `criterion`, with ties stopping the policy.
+    pub fn new(criterion: PolicyCriterion) -> WorldOracle {
+        WorldOracle {
+            stop_at_ties: true,
+            criterion,
+        }
     }
 }
 
@@ -337,10 +344,11 @@ impl<P: Plant> Oracle<WorldEnv<P>> for WorldOracle {
     ) -> Result<Option<bool>, WorldEnvError> {
         let model = env.outcome_model();
         let start = env.start_state();
-        Ok(Some(model.greedy_is_optimal(
+        Ok(Some(model.greedy_meets(
             table,
             start,
             self.stop_at_ties,
+            self.criterion,
         )))
     }
 }

@@ -62,7 +62,7 @@ pub use qlambda::{
     EpisodeEnd, EpisodeRecord, EpsilonGreedy, ExploreDecay, QLambda, QLambdaConfig, Reward,
     TraceKind,
 };
-pub use robust::{KnownOutcomes, OutcomeModel};
+pub use robust::{KnownOutcomes, OutcomeModel, PolicyCriterion};
 pub use table::QTable;
 pub use task::{GoalIndex, GoalSequence, SequenceOracle, TaskError};
 pub use walk::{

@@ -48,6 +48,8 @@
 
 use std::collections::BTreeMap;
 
+use serde::{Deserialize, Serialize};
+
 use super::env::{ActionId, StateId};
 use super::table::QTable;
 
@@ -216,6 +218,34 @@ impl OutcomeModel {
     }
 }
 
+/// What "the greedy policy has converged" asks of it, judged on an [`OutcomeModel`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PolicyCriterion {
+    /// Sure to reach a goal, and as few edges on average as the best policy (the default).
+    #[default]
+    Optimal,
+    /// Sure to reach a goal, however long the walk: every outcome seen leads on to a goal
+    /// (a door policy that opens the door whether it was locked or not).
+    Sure,
+}
+
+impl OutcomeModel {
+    /// Whether the greedy policy of `table` meets `criterion` from `start`.
+    pub fn greedy_meets(
+        &self,
+        table: &QTable,
+        start: StateId,
+        stop_at_ties: bool,
+        criterion: PolicyCriterion,
+    ) -> bool {
+        match criterion {
+            PolicyCriterion::Optimal => self.greedy_is_optimal(table, start, stop_at_ties),
+            PolicyCriterion::Sure => self.policy_cost(table, start, stop_at_ties).is_some(),
+        }
+    }
+}
+
 /// An environment that can say what its actions lead to, as far as it knows: the model an
 /// oracle judges a learned policy on without moving the robot
 /// ([`SequenceOracle`](super::SequenceOracle)).
@@ -305,5 +335,30 @@ mod tests {
         m.add(StateId(5), ActionId(7), StateId(2));
         // From 1: pull → 2 or 5 (then 1 more): 1 + 1/2 = 1.5; from 0: 2.5.
         assert_eq!(m.optimal_cost(StateId(0)), Some(2.5));
+    }
+
+    #[test]
+    fn sure_asks_only_that_every_outcome_leads_on_to_the_goal() {
+        let mut m = door();
+        m.add_count(StateId(0), ActionId(0), StateId(5), 3);
+        m.add(StateId(5), ActionId(0), StateId(5));
+        m.add(StateId(5), ActionId(2), StateId(3));
+        let lift = table(&[
+            (0, &[(0, 0.5), (2, 1.0)]),
+            (1, &[(1, 1.0)]),
+            (3, &[(3, 1.0)]),
+            (4, &[(4, 1.0)]),
+        ]);
+        let sure = PolicyCriterion::Sure;
+        assert!(m.greedy_meets(&lift, StateId(0), true, sure));
+        // Press first, lift where it failed: 4.25 edges, not optimal (4), but sure.
+        let mut press = lift.clone();
+        press.set_row(StateId(0), &[(ActionId(0), 1.0), (ActionId(2), 0.5)]);
+        press.set_row(StateId(5), &[(ActionId(0), 0.0), (ActionId(2), 1.0)]);
+        assert!(!m.greedy_meets(&press, StateId(0), true, PolicyCriterion::Optimal));
+        assert!(m.greedy_meets(&press, StateId(0), true, sure));
+        // Pressing again where it failed is neither.
+        press.set_row(StateId(5), &[(ActionId(0), 1.0), (ActionId(2), 0.0)]);
+        assert!(!m.greedy_meets(&press, StateId(0), true, sure));
     }
 }

@@ -6,7 +6,7 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use super::env::{ActionId, Environment, StateId, Transition};
-use super::robust::{KnownOutcomes, OutcomeModel};
+use super::robust::{KnownOutcomes, OutcomeModel, PolicyCriterion};
 use super::table::QTable;
 use super::walk::Oracle;
 
@@ -251,11 +251,16 @@ where
 pub struct SequenceOracle {
     /// Stop the judged policy at tied greedy values (an untrained table is no policy).
     pub stop_at_ties: bool,
+    /// What the policy must do. Default [`PolicyCriterion::Optimal`].
+    pub criterion: PolicyCriterion,
 }
 
 impl Default for SequenceOracle {
     fn default() -> Self {
-        SequenceOracle { stop_at_ties: true }
+        SequenceOracle {
+            stop_at_ties: true,
+            criterion: PolicyCriterion::Optimal,
+        }
     }
 }
 
@@ -286,10 +291,11 @@ where
         let inner_start = env.inner().start_state();
         let start = env.id(inner_start, env.advance(inner_start, 0))?;
         let model = env.lift(&env.inner().outcome_model());
-        Ok(Some(model.greedy_is_optimal(
+        Ok(Some(model.greedy_meets(
             table,
             start,
             self.stop_at_ties,
+            self.criterion,
         )))
     }
 }

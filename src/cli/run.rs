@@ -198,7 +198,10 @@ pub fn run(a: RunArgs) -> Result<()> {
     if let Some(dir) = &a.output {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-        let title = format!("{}: Q(λ), {:?} mode", world.name, a.mode);
+        let title = match &a.task {
+            Some(t) => format!("{}, task {t}: Q(λ), {:?} mode", world.name, a.mode),
+            None => format!("{}: Q(λ), {:?} mode", world.name, a.mode),
+        };
         let files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),
             ("graph.dot", graph.to_dot(&DotConfig::default())),

@@ -312,6 +312,7 @@ fn diagnose_sweep_case() {
     for e in &truth.edges {
         eprintln!("truth edge {} -> {}", e.from, e.to);
     }
+    eprintln!("compared: {:?}", discover_and_compare(&world, k as u64));
     let mut sim = Sim::new(&world, k as u64);
     let d = Discoverer::new(config_for(&world))
         .unwrap()
@@ -319,7 +320,11 @@ fn diagnose_sweep_case() {
         .unwrap();
     for (i, p) in d.places.iter().enumerate() {
         let v = p.pose.position_m;
-        eprintln!("place {i}: [{:.4} {:.4}] goal {}", v.x, v.y, p.goal);
+        let t = truth.nodes.iter().position(|n| {
+            ((n.position_m[0] - v.x).powi(2) + (n.position_m[1] - v.y).powi(2)).sqrt()
+                < world.explore.node_tolerance_m
+        });
+        eprintln!("place {i}: [{:.4} {:.4}] goal {} truth {t:?}", v.x, v.y, p.goal);
     }
     for (i, n) in d.nodes.iter().enumerate() {
         eprintln!(

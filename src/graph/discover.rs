@@ -485,6 +485,32 @@ const FOLLOW_MAX_ANGLE_RAD: f64 = 0.7;
 /// in N (the probing force is 7 N).
 const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
 
+/// Largest angle between a search direction and the way a pass has gone once it is half a
+/// node tolerance from where it started, for the pass to count as moving in that direction
+/// (45°; see [`leaves_along`]).
+const START_MAX_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_4;
+
+/// Whether a pass that has gone `moved` (from its first sample, in m; half a node tolerance
+/// far) went in the search direction `heading` (a unit vector), within
+/// [`START_MAX_ANGLE_RAD`]. Checked for translational directions in planar following.
+///
+/// A place found where a pass stalled in a junction can lie beside the opening of one of its
+/// corridors by more than the groove's play (a robot pressed into the far wall creeps along
+/// it before it stalls). A pass into that corridor then crosses the play, is confirmed as
+/// moving, meets the far wall and slides along it into a neighbouring corridor: it explores
+/// that corridor again, and the one it was sent into is missed. Half a node tolerance
+/// (10 mm) from its start such a pass has gone mostly across the direction (about 60° after
+/// 5 mm of play); one that goes into the corridor has gone along it. Half a tolerance, not a
+/// whole one, because a place can also lie up to about half a tolerance short of a corner
+/// (where the goal signal came on, or a stall short of it), and a pass along the corridor
+/// must not count as sideways because it turned at the corner. A pass that went sideways
+/// found the direction not possible from its start, as if it had been blocked: a start
+/// inside the corridor is tried ([`Run::corridor_start`]), and failing that the direction is
+/// impossible from the node until a pass arrives there along it ([`Run::reopen_reverse`]).
+fn leaves_along(moved: &Vec3, heading: &Vec3) -> bool {
+    moved.dot(heading) >= START_MAX_ANGLE_RAD.cos() * moved.norm()
+}
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -788,6 +814,9 @@ enum ObserverStop {
     Step(usize),
     /// Route replay arrived at the wanted place.
     Arrived,
+    /// The pass left its node's place sideways: it slid into another corridor
+    /// ([`leaves_along`]).
+    Sideways,
 }
 
 impl<'a> Run<'a> {
@@ -1311,6 +1340,10 @@ impl<'a> Run<'a> {
         let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
         let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
         let planar = self.cfg.csf.frame.pin_binormal.is_some();
+        let (heading, _) = direction.linear_angular();
+        // The first sample's position while the heading is still to be checked.
+        let mut heading_from: Option<Vec3> = None;
+        let mut heading_checked = !planar || direction.coord.is_rotation();
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1329,6 +1362,16 @@ impl<'a> Run<'a> {
                 run.index.near(pose, tol_m, lever) || own.near(pose, tol_m, lever)
             };
             let on_path = near_any(&s.pose, path_tol);
+            if !heading_checked {
+                let from = *heading_from.get_or_insert(s.pose.position_m);
+                let moved = s.pose.position_m - from;
+                if moved.norm() > 0.5 * tol {
+                    heading_checked = true;
+                    if !leaves_along(&moved, &heading) {
+                        return ObserverStop::Sideways;
+                    }
+                }
+            }
             if !left {
                 left = from_start > tol;
                 // Whether the pass leaves along an earlier path or into a new corridor is no
@@ -1399,6 +1442,14 @@ impl<'a> Run<'a> {
         })?;
         // A pass that never got farther than the node tolerance from its node (a latch or a
         // lock that gives a few millimetres) found no way on: for the graph that is no motion.
+        if stop == ObserverStop::Sideways {
+            // No motion along the direction from here; back onto the place, so that the next
+            // pair (or a start inside the corridor) goes from there without a replay.
+            self.settle(plant, &start_pose)?;
+            let at = plant.measurement().pose;
+            self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);
+            return Ok(PairStatus::Impossible);
+        }
         if reason == StopReason::NotPossible || !left {
             let at = plant.measurement().pose;
             self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);

@@ -56,6 +56,7 @@ impl Run<'_> {
             (true, ObserverStop::Place(_)) => "reached a known place",
             (true, ObserverStop::Rejoin(_)) => "rejoined an earlier path",
             (true, ObserverStop::Step(_)) => "stop-and-probe step",
+            (true, ObserverStop::Sideways) => "left sideways: direction not possible",
             (true, _) => "exploring",
         };
         self.feed.record_pass(

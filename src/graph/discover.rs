@@ -492,7 +492,7 @@ const START_MAX_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_4;
 
 /// Whether a pass that has gone `moved` (from its first sample, in m; half a node tolerance
 /// far) went in the search direction `heading` (a unit vector), within
-/// [`START_MAX_ANGLE_RAD`]. Checked for translational directions in planar following.
+/// [`START_MAX_ANGLE_RAD`]. Checked for translational directions in planar wall-following.
 ///
 /// A place found where a pass stalled in a junction can lie beside the opening of one of its
 /// corridors by more than the groove's play (a robot pressed into the far wall creeps along
@@ -1250,19 +1250,32 @@ impl<'a> Run<'a> {
             let from_place = self.d.places[self.d.nodes[self.d.passes[p].from].place].pose;
             self.settle_to_start(plant, &from_place, &from_pose, direction)?;
             let target_pose = self.d.places[target].pose;
-            let start_pose = plant.measurement().pose;
-            let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
-            let mut approach = Approach::NONE;
-            self.pass(plant, direction, probe, |_, s, _| {
-                let d = pose_distance(&s.pose, &target_pose, lever);
-                left |= pose_distance(&s.pose, &start_pose, lever) > tol;
-                let ahead = ahead_along_tangent(s, &target_pose, lever);
-                if left && approach.arrived(d, ahead, tol) {
-                    ObserverStop::Arrived
-                } else {
-                    ObserverStop::None
+            let mut restart = self.corridor_start_at(&from_pose, direction);
+            loop {
+                let start_pose = plant.measurement().pose;
+                let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
+                let mut approach = Approach::NONE;
+                let (reason, ..) = self.pass(plant, direction, probe, |_, s, _| {
+                    let d = pose_distance(&s.pose, &target_pose, lever);
+                    left |= pose_distance(&s.pose, &start_pose, lever) > tol;
+                    let ahead = ahead_along_tangent(s, &target_pose, lever);
+                    if left && approach.arrived(d, ahead, tol) {
+                        ObserverStop::Arrived
+                    } else {
+                        ObserverStop::None
+                    }
+                })?;
+                // Blocked at the start: the start lies beside the corridor's opening (by
+                // more than the groove's play; the exploring pass got in by the draw of the
+                // noise). The pass itself and any other that moved along the corridor show
+                // where it is, as they do for an exploring pass that found no motion.
+                match restart.take() {
+                    Some(inside) if reason == StopReason::NotPossible => {
+                        self.settle_to_start(plant, &from_pose, &inside, direction)?;
+                    }
+                    _ => break,
                 }
-            })?;
+            }
             let d = pose_distance(&plant.measurement().pose, &target_pose, lever);
             if d > tol {
                 return Err(DiscoveryError::Lost {
@@ -1288,17 +1301,21 @@ impl<'a> Run<'a> {
     /// gearbox's sprung lanes in 3-D, starts moved off the place made route replays miss
     /// their nodes (not yet understood).
     fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
+        self.corridor_start_at(&self.d.places[self.d.nodes[node].place].pose, direction)
+    }
+
+    /// [`Run::corridor_start`] for a pass from `place`, which need not be a node's place.
+    fn corridor_start_at(&self, place: &Pose, direction: Direction) -> Option<Pose> {
         if direction.coord.is_rotation() || self.cfg.csf.frame.pin_binormal.is_none() {
             return None;
         }
         let (d, _) = direction.linear_angular();
-        let place = self.d.places[self.d.nodes[node].place].pose;
         let path_tol = self.cfg.path_tolerance_m;
         // The path tolerance is about three times a groove's play (see its default).
         let off_wall_m = path_tol / 3.0;
         let tol = self.cfg.node_tolerance_m;
         self.index
-            .corridor_start(&place, &d, path_tol, tol, path_tol, off_wall_m)
+            .corridor_start(place, &d, path_tol, tol, path_tol, off_wall_m)
             .map(|q| Pose {
                 position_m: q.position_m,
                 orientation: place.orientation,
@@ -1343,7 +1360,10 @@ impl<'a> Run<'a> {
         let (heading, _) = direction.linear_angular();
         // The first sample's position while the heading is still to be checked.
         let mut heading_from: Option<Vec3> = None;
-        let mut heading_checked = !planar || direction.coord.is_rotation();
+        // Stop-and-probe steps end anywhere along a corridor, not at its junctions: a step
+        // place beside an opening has no corridor start to try instead, and a step that
+        // slides along is how that search gets past it.
+        let mut heading_checked = !planar || direction.coord.is_rotation() || stop_and_probe;
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {

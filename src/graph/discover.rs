@@ -1027,6 +1027,18 @@ impl<'a> Run<'a> {
                         status = self.explore_pair(plant, node, direction, probe, start)?;
                     }
                 }
+                if status == PairStatus::Impossible {
+                    // No pass has gone along the corridor yet, or not near enough: try from
+                    // a groove's play to either side of the place.
+                    for start in self.beside_starts(node, direction) {
+                        self.go_to(plant, node)?;
+                        self.settle(plant, &start)?;
+                        status = self.explore_pair(plant, node, direction, probe, start)?;
+                        if status != PairStatus::Impossible {
+                            break;
+                        }
+                    }
+                }
                 if status != PairStatus::Impossible || attempt >= self.cfg.attempts {
                     break status;
                 }
@@ -1302,6 +1314,37 @@ impl<'a> Run<'a> {
     /// their nodes (not yet understood).
     fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
         self.corridor_start_at(&self.d.places[self.d.nodes[node].place].pose, direction)
+    }
+
+    /// Starts a groove's play (a third of the path tolerance, see its default) to either side
+    /// of `node`'s place across a translational `direction`, in the plane of planar following
+    /// (across the pinned binormal), for a direction that found no motion from the place or a
+    /// corridor start. A junction place estimated from passes pressed against the walls can
+    /// sit just beside the opening of a corridor no pass has gone along yet (by less than a
+    /// millimetre, but the opening's rim then blocks the start), and nothing shows on which
+    /// side the opening lies. Empty for a rotation and unless the following is planar.
+    fn beside_starts(&self, node: usize, direction: Direction) -> Vec<Pose> {
+        let Some(binormal) = self.cfg.csf.frame.pin_binormal else {
+            return Vec::new();
+        };
+        if direction.coord.is_rotation() || binormal.coord.is_rotation() {
+            return Vec::new();
+        }
+        let (d, _) = direction.linear_angular();
+        let (b, _) = binormal.linear_angular();
+        let across = b.cross(&d);
+        if across.norm() < 0.5 {
+            return Vec::new();
+        }
+        let place = self.d.places[self.d.nodes[node].place].pose;
+        let play_m = self.cfg.path_tolerance_m / 3.0;
+        [1.0, -1.0]
+            .iter()
+            .map(|s| Pose {
+                position_m: place.position_m + across * (s * play_m),
+                orientation: place.orientation,
+            })
+            .collect()
     }
 
     /// [`Run::corridor_start`] for a pass from `place`, which need not be a node's place.

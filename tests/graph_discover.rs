@@ -140,10 +140,12 @@ fn discovery_is_deterministic_in_the_seed() {
 }
 
 proptest! {
-    // A fixed generator seed: the same eight mazes on every run (a run that passes or fails
-    // by the draw is no check).
+    // A fixed generator seed: the same mazes on every run (a run that passes or fails by the
+    // draw is no check). 12 cases: a maze of up to 8x8 takes about 0.5 s to discover, and the
+    // file also runs the 49-maze sweeps below, so 12 keeps the file well under a minute on
+    // two cores; the sweeps cover every size deterministically, the draw adds variety.
     #![proptest_config(ProptestConfig {
-        cases: 8,
+        cases: 12,
         rng_seed: proptest::test_runner::RngSeed::Fixed(0),
         ..ProptestConfig::default()
     })]
@@ -151,8 +153,6 @@ proptest! {
     /// Random perfect mazes from 2x2 to 8x8, sensor noise on: discovery terminates and finds
     /// the ground-truth topology (nodes matched by position, kinds, adjacency).
     #[test]
-    #[ignore = "open: not every perfect maze yet (5x6 seed 509 misses edge 8-9, 7x5 seed 987 \
-                an edge out of a junction); the suite runs perfect_mazes_of_every_size_are_discovered"]
     fn random_perfect_mazes_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.0, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -162,9 +162,10 @@ proptest! {
 
     /// The same for mazes with loops.
     #[test]
-    #[ignore = "open: loops_size_sweep finds 38 of its 49 mazes with loops (2x2 to 8x8) \
-                exactly and random_maze_sweep 19 of its 20; the rest miss a crossing node, \
-                an edge out of a junction, or lose a route replay (see the sweeps)"]
+    #[ignore = "open: 8x7 seed 173 (the first case drawn that fails) misses the crossing at \
+                (0.55, 0.35): passes turn there before any pass has gone straight through, so \
+                no divergence or rejoin marks it; loops_size_sweep finds 47 of its 49 mazes \
+                with loops exactly (mazes_with_loops_of_every_size_are_discovered)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -173,20 +174,38 @@ proptest! {
     }
 }
 
-/// A perfect maze that proptest shrank to: discovery finds 21 nodes and 39 edges where the
-/// truth has 40 edges (an edge out of a junction missed).
+/// A perfect maze of the sweep's size that proptest found: one of the -y passes from the
+/// corner at (0.65, 0.35), whose place is 4 mm beside the -y corridor's opening, slid into the
+/// -x corridor, and the edge down to (0.65, 0.05) was missed (21 nodes, 39 of 40 edges).
 #[test]
-#[ignore = "open: one edge out of a junction is missed (21 nodes, 39 of 40 edges)"]
 fn perfect_maze_7x5_seed_987_is_discovered_exactly() {
+    perfect_maze_is_discovered_exactly(7, 5, 987);
+}
+
+/// A perfect maze whose junction place at (0.05, 0.25) was found 8 mm below the +x corridor's
+/// opening (a pass pressed into the far wall crept along it before it stalled): both +x
+/// passes slid into the ±y corridors, and the edge to (0.15, 0.25) was missed.
+#[test]
+fn perfect_maze_5x6_seed_509_is_discovered_exactly() {
+    perfect_maze_is_discovered_exactly(5, 6, 509);
+}
+
+/// The perfect maze of the size sweep (case 31, 5x6) whose route replay got lost.
+#[test]
+fn perfect_maze_5x6_seed_31_is_discovered_exactly() {
+    perfect_maze_is_discovered_exactly(5, 6, 31);
+}
+
+fn perfect_maze_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
     let world = generate_maze(&MazeSpec {
-        cols: 7,
-        rows: 5,
-        seed: 987,
+        cols,
+        rows,
+        seed,
         loops: 0.0,
         ..MazeSpec::default()
     })
     .unwrap();
-    discover_and_compare(&world, 987).unwrap_or_else(|e| panic!("{e}"));
+    discover_and_compare(&world, seed).unwrap_or_else(|e| panic!("{e}"));
 }
 
 /// How often discovery reproduces the ground truth on random small mazes (run with
@@ -269,17 +288,50 @@ fn size_sweep(seed0: u64, n: usize, loops: f64) -> (usize, Vec<String>) {
     (ok, failures)
 }
 
-/// Perfect mazes of every size from 2x2 to 8x8, sensor noise on, 49 in all: at least 48 are
-/// discovered exactly. Measured: 48 of 49; the one that fails, 5x6 seed 31, loses a route
-/// replay. The bar is that measurement, so any regression fails.
+/// Perfect mazes of every size from 2x2 to 8x8, sensor noise on, 49 in all: every one is
+/// discovered exactly.
 #[test]
 fn perfect_mazes_of_every_size_are_discovered() {
     let (ok, failures) = size_sweep(0, 49, 0.0);
     assert!(
-        ok >= 48,
+        ok == 49,
         "{ok}/49 exact; failures:\n{}",
         failures.join("\n")
     );
+}
+
+/// Mazes with loops (half the standing interior walls removed) of every size from 2x2 to
+/// 8x8, sensor noise on, 49 in all: at least 47 are discovered exactly. Measured: 47 of 49
+/// (38 before sideways starts, replay restarts and starts beside the place); 5x7 seed 38
+/// finds a corner at (0.35, 0.45) as a junction, 6x7 seed 39 misses the crossing at
+/// (0.35, 0.55). The bar is that measurement, so any regression fails.
+#[test]
+fn mazes_with_loops_of_every_size_are_discovered() {
+    let (ok, failures) = size_sweep(0, 49, 0.5);
+    assert!(
+        ok >= 47,
+        "{ok}/49 exact; failures:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// Mazes with loops that were missed before, each by another cause: 4x4 seed 16 (both ends
+/// of a corridor no pass had gone along were blocked by its opening's rim), 4x6 seed 30 and
+/// 7x8 seed 47 (a route replay blocked at its pass's start got lost).
+#[test]
+fn mazes_with_loops_that_were_missed_are_discovered_exactly() {
+    for (cols, rows, seed) in [(4, 4, 16), (4, 6, 30), (7, 8, 47)] {
+        let world = generate_maze(&MazeSpec {
+            cols,
+            rows,
+            seed,
+            loops: 0.5,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        discover_and_compare(&world, seed)
+            .unwrap_or_else(|e| panic!("{cols}x{rows} seed {seed}: {e}"));
+    }
 }
 
 /// The passes of one sweep case, for diagnosis (`CASE=k`; `COLS`, `ROWS`, `LOOPS` override the

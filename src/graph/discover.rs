@@ -1462,6 +1462,16 @@ impl<'a> Run<'a> {
             // comes that close, once it has stayed within the path tolerance for a path
             // tolerance's length; the junction is then where it first came within it.
             let close = on_path && near_any(&s.pose, 0.5 * path_tol);
+            // A pass that came within the path tolerance of an earlier path and leaves it
+            // again before it has gone a path tolerance along it has crossed that path: in a
+            // planar world two paths meet so briefly only where they turn at one junction
+            // from different corridors (a crossing where every earlier pass turned, so no
+            // pass shares a corridor with this one through it). That is a rejoin where it
+            // first came within the tolerance.
+            let crossed = match rejoining {
+                Some((first, _)) if planar && !on_path && !was_on_path => Some(first),
+                _ => None,
+            };
             if !on_path || was_on_path {
                 rejoining = None;
             }
@@ -1481,7 +1491,9 @@ impl<'a> Run<'a> {
                 && !followed_before.is_empty()
                 && !followed_now.is_empty()
                 && followed_now.iter().all(|f| !followed_before.contains(f));
-            let r = if (close && !was_on_path) || switched {
+            let r = if let Some(first) = crossed {
+                ObserverStop::Rejoin(first)
+            } else if (close && !was_on_path) || switched {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {

@@ -114,9 +114,11 @@ fn wall_following_takes_less_robot_time_than_stop_and_probe() {
     };
     let wall = run(contex::graph::Strategy::WallFollow);
     let probe = run(contex::graph::Strategy::StopAndProbe);
-    // Measured 257 s vs 179 s (1.44×) at this seed, 1.66× at seed 0; the paper reports ≈ 10×
-    // against its stop-and-probe (see the discovery issue). The bar was 1.5× until route
-    // replays stopped getting lost, which made stop-and-probe itself faster.
+    // Measured 384 s vs 233 s (1.65×) at this seed, 1.69× at seed 0 (257 s vs 179 s, 1.44×,
+    // before starts beside a node's place were tried, which costs both strategies robot time
+    // for every direction that finds no motion); the paper reports ≈ 10× against its
+    // stop-and-probe (see the discovery issue). The bar was 1.5× until route replays stopped
+    // getting lost, which made stop-and-probe itself faster.
     assert!(
         probe > 1.4 * wall,
         "stop-and-probe {probe:.0} s vs wall-following {wall:.0} s"
@@ -162,10 +164,10 @@ proptest! {
 
     /// The same for mazes with loops.
     #[test]
-    #[ignore = "open: 8x7 seed 173 (the first case drawn that fails) misses the crossing at \
-                (0.55, 0.35): passes turn there before any pass has gone straight through, so \
-                no divergence or rejoin marks it; loops_size_sweep finds 47 of its 49 mazes \
-                with loops exactly (mazes_with_loops_of_every_size_are_discovered)"]
+    #[ignore = "open: the first case drawn, 8x7 seed 178, loses a route replay (it stops \
+                0.11 m from node 42, not yet diagnosed); 8x7 seed 173, which shrinking gave \
+                before crossings were detected, now passes; the suite runs \
+                mazes_with_loops_of_every_size_are_discovered (47 of 49 exact)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -302,9 +304,12 @@ fn perfect_mazes_of_every_size_are_discovered() {
 
 /// Mazes with loops (half the standing interior walls removed) of every size from 2x2 to
 /// 8x8, sensor noise on, 49 in all: at least 47 are discovered exactly. Measured: 47 of 49
-/// (38 before sideways starts, replay restarts and starts beside the place); 5x7 seed 38
-/// finds a corner at (0.35, 0.45) as a junction, 6x7 seed 39 misses the crossing at
-/// (0.35, 0.55). The bar is that measurement, so any regression fails.
+/// (38 before sideways starts, replay restarts, starts beside the place and crossings; 49 of
+/// 49 from seed 100, 39 before). 7x5 seed 26 and 5x7 seed 38 each find a corner as a
+/// junction: a pass went through a junction whose place lies 8–9 mm off the corridor (a
+/// stall that crept along the far wall), outside the half node tolerance within which the
+/// cutting counts a pass as entering a place, so an edge skips that node. The bar is that
+/// measurement, so any regression fails.
 #[test]
 fn mazes_with_loops_of_every_size_are_discovered() {
     let (ok, failures) = size_sweep(0, 49, 0.5);
@@ -376,7 +381,10 @@ fn diagnose_sweep_case() {
             ((n.position_m[0] - v.x).powi(2) + (n.position_m[1] - v.y).powi(2)).sqrt()
                 < world.explore.node_tolerance_m
         });
-        eprintln!("place {i}: [{:.4} {:.4}] goal {} truth {t:?}", v.x, v.y, p.goal);
+        eprintln!(
+            "place {i}: [{:.4} {:.4}] goal {} truth {t:?}",
+            v.x, v.y, p.goal
+        );
     }
     for (i, n) in d.nodes.iter().enumerate() {
         eprintln!(

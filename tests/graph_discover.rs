@@ -305,11 +305,12 @@ fn perfect_mazes_of_every_size_are_discovered() {
 /// Mazes with loops (half the standing interior walls removed) of every size from 2x2 to
 /// 8x8, sensor noise on, 49 in all: at least 47 are discovered exactly. Measured: 47 of 49
 /// (38 before sideways starts, replay restarts, starts beside the place and crossings; 49 of
-/// 49 from seed 100, 39 before). 7x5 seed 26 and 5x7 seed 38 each find a corner as a
-/// junction: a pass went through a junction whose place lies 8–9 mm off the corridor (a
-/// stall that crept along the far wall), outside the half node tolerance within which the
-/// cutting counts a pass as entering a place, so an edge skips that node. The bar is that
-/// measurement, so any regression fails.
+/// 49 from seed 100, 39 before). Both failures find a corner as a junction: in 7x5 seed 26
+/// a pass went through the junction at (0.45, 0.25), whose place lies 8.6 mm off the
+/// corridor (a stall that crept along the far wall), outside the half node tolerance within
+/// which the cutting counts a pass as entering a place, so an edge from the corner at
+/// (0.35, 0.25) skips that node; 5x7 seed 38 misses the crossing at (0.35, 0.55) next to
+/// the corner at (0.35, 0.45). The bar is that measurement, so any regression fails.
 #[test]
 fn mazes_with_loops_of_every_size_are_discovered() {
     let (ok, failures) = size_sweep(0, 49, 0.5);

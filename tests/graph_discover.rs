@@ -164,10 +164,10 @@ proptest! {
 
     /// The same for mazes with loops.
     #[test]
-    #[ignore = "open: the first case drawn, 8x7 seed 178, loses a route replay (it stops \
-                0.11 m from node 42, not yet diagnosed); 8x7 seed 173, which shrinking gave \
-                before crossings were detected, now passes; the suite runs \
-                mazes_with_loops_of_every_size_are_discovered (47 of 49 exact)"]
+    #[ignore = "open: 7x7 seed 291, the first case that fails, misses the edge between its \
+                truth nodes 16 and 17 in one direction (not yet diagnosed); 8x7 seeds 173 and \
+                178, which failed before crossings and sideways replays were handled, now \
+                pass; the suite runs mazes_with_loops_of_every_size_are_discovered (47 of 49)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -323,10 +323,12 @@ fn mazes_with_loops_of_every_size_are_discovered() {
 
 /// Mazes with loops that were missed before, each by another cause: 4x4 seed 16 (both ends
 /// of a corridor no pass had gone along were blocked by its opening's rim), 4x6 seed 30 and
-/// 7x8 seed 47 (a route replay blocked at its pass's start got lost).
+/// 7x8 seed 47 (a route replay blocked at its pass's start got lost), 8x7 seed 173 (a
+/// crossing where every pass turned) and 8x7 seed 178 (a route replay that slid sideways out
+/// of a start beside its place).
 #[test]
 fn mazes_with_loops_that_were_missed_are_discovered_exactly() {
-    for (cols, rows, seed) in [(4, 4, 16), (4, 6, 30), (7, 8, 47)] {
+    for (cols, rows, seed) in [(4, 4, 16), (4, 6, 30), (7, 8, 47), (8, 7, 173), (8, 7, 178)] {
         let world = generate_maze(&MazeSpec {
             cols,
             rows,

@@ -1263,11 +1263,27 @@ impl<'a> Run<'a> {
             self.settle_to_start(plant, &from_place, &from_pose, direction)?;
             let target_pose = self.d.places[target].pose;
             let mut restart = self.corridor_start_at(&from_pose, direction);
+            let (heading, _) = direction.linear_angular();
+            let check_heading = self.cfg.strategy == Strategy::WallFollow
+                && self.cfg.csf.frame.pin_binormal.is_some()
+                && !direction.coord.is_rotation();
             loop {
                 let start_pose = plant.measurement().pose;
                 let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
                 let mut approach = Approach::NONE;
-                let (reason, ..) = self.pass(plant, direction, probe, |_, s, _| {
+                // As an exploring pass (see `leaves_along`): a replay that slid sideways
+                // out of its start is as lost as one that was blocked there.
+                let mut heading_checked = !check_heading;
+                let (reason, stop, ..) = self.pass(plant, direction, probe, |_, s, _| {
+                    if !heading_checked {
+                        let moved = s.pose.position_m - start_pose.position_m;
+                        if moved.norm() > 0.5 * tol {
+                            heading_checked = true;
+                            if !leaves_along(&moved, &heading) {
+                                return ObserverStop::Sideways;
+                            }
+                        }
+                    }
                     let d = pose_distance(&s.pose, &target_pose, lever);
                     left |= pose_distance(&s.pose, &start_pose, lever) > tol;
                     let ahead = ahead_along_tangent(s, &target_pose, lever);
@@ -1282,7 +1298,9 @@ impl<'a> Run<'a> {
                 // noise). The pass itself and any other that moved along the corridor show
                 // where it is, as they do for an exploring pass that found no motion.
                 match restart.take() {
-                    Some(inside) if reason == StopReason::NotPossible => {
+                    Some(inside)
+                        if reason == StopReason::NotPossible || stop == ObserverStop::Sideways =>
+                    {
                         self.settle_to_start(plant, &from_pose, &inside, direction)?;
                     }
                     _ => break,

@@ -485,6 +485,32 @@ const FOLLOW_MAX_ANGLE_RAD: f64 = 0.7;
 /// in N (the probing force is 7 N).
 const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
 
+/// Largest angle between a search direction and the way a pass has gone once it is half a
+/// node tolerance from where it started, for the pass to count as moving in that direction
+/// (45°; see [`leaves_along`]).
+const START_MAX_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_4;
+
+/// Whether a pass that has gone `moved` (from its first sample, in m; half a node tolerance
+/// far) went in the search direction `heading` (a unit vector), within
+/// [`START_MAX_ANGLE_RAD`]. Checked for translational directions in planar wall-following.
+///
+/// A place found where a pass stalled in a junction can lie beside the opening of one of its
+/// corridors by more than the groove's play (a robot pressed into the far wall creeps along
+/// it before it stalls). A pass into that corridor then crosses the play, is confirmed as
+/// moving, meets the far wall and slides along it into a neighbouring corridor: it explores
+/// that corridor again, and the one it was sent into is missed. Half a node tolerance
+/// (10 mm) from its start such a pass has gone mostly across the direction (about 60° after
+/// 5 mm of play); one that goes into the corridor has gone along it. Half a tolerance, not a
+/// whole one, because a place can also lie up to about half a tolerance short of a corner
+/// (where the goal signal came on, or a stall short of it), and a pass along the corridor
+/// must not count as sideways because it turned at the corner. A pass that went sideways
+/// found the direction not possible from its start, as if it had been blocked: a start
+/// inside the corridor is tried ([`Run::corridor_start`]), and failing that the direction is
+/// impossible from the node until a pass arrives there along it ([`Run::reopen_reverse`]).
+fn leaves_along(moved: &Vec3, heading: &Vec3) -> bool {
+    moved.dot(heading) >= START_MAX_ANGLE_RAD.cos() * moved.norm()
+}
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -788,6 +814,9 @@ enum ObserverStop {
     Step(usize),
     /// Route replay arrived at the wanted place.
     Arrived,
+    /// The pass left its node's place sideways: it slid into another corridor
+    /// ([`leaves_along`]).
+    Sideways,
 }
 
 impl<'a> Run<'a> {
@@ -996,6 +1025,18 @@ impl<'a> Run<'a> {
                         self.go_to(plant, node)?;
                         self.settle_to_start(plant, &place, &start, direction)?;
                         status = self.explore_pair(plant, node, direction, probe, start)?;
+                    }
+                }
+                if status == PairStatus::Impossible {
+                    // No pass has gone along the corridor yet, or not near enough: try from
+                    // a groove's play to either side of the place.
+                    for start in self.beside_starts(node, direction) {
+                        self.go_to(plant, node)?;
+                        self.settle(plant, &start)?;
+                        status = self.explore_pair(plant, node, direction, probe, start)?;
+                        if status != PairStatus::Impossible {
+                            break;
+                        }
                     }
                 }
                 if status != PairStatus::Impossible || attempt >= self.cfg.attempts {
@@ -1221,19 +1262,50 @@ impl<'a> Run<'a> {
             let from_place = self.d.places[self.d.nodes[self.d.passes[p].from].place].pose;
             self.settle_to_start(plant, &from_place, &from_pose, direction)?;
             let target_pose = self.d.places[target].pose;
-            let start_pose = plant.measurement().pose;
-            let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
-            let mut approach = Approach::NONE;
-            self.pass(plant, direction, probe, |_, s, _| {
-                let d = pose_distance(&s.pose, &target_pose, lever);
-                left |= pose_distance(&s.pose, &start_pose, lever) > tol;
-                let ahead = ahead_along_tangent(s, &target_pose, lever);
-                if left && approach.arrived(d, ahead, tol) {
-                    ObserverStop::Arrived
-                } else {
-                    ObserverStop::None
+            let mut restart = self.corridor_start_at(&from_pose, direction);
+            let (heading, _) = direction.linear_angular();
+            let check_heading = self.cfg.strategy == Strategy::WallFollow
+                && self.cfg.csf.frame.pin_binormal.is_some()
+                && !direction.coord.is_rotation();
+            loop {
+                let start_pose = plant.measurement().pose;
+                let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
+                let mut approach = Approach::NONE;
+                // As an exploring pass (see `leaves_along`): a replay that slid sideways
+                // out of its start is as lost as one that was blocked there.
+                let mut heading_checked = !check_heading;
+                let (reason, stop, ..) = self.pass(plant, direction, probe, |_, s, _| {
+                    if !heading_checked {
+                        let moved = s.pose.position_m - start_pose.position_m;
+                        if moved.norm() > 0.5 * tol {
+                            heading_checked = true;
+                            if !leaves_along(&moved, &heading) {
+                                return ObserverStop::Sideways;
+                            }
+                        }
+                    }
+                    let d = pose_distance(&s.pose, &target_pose, lever);
+                    left |= pose_distance(&s.pose, &start_pose, lever) > tol;
+                    let ahead = ahead_along_tangent(s, &target_pose, lever);
+                    if left && approach.arrived(d, ahead, tol) {
+                        ObserverStop::Arrived
+                    } else {
+                        ObserverStop::None
+                    }
+                })?;
+                // Blocked at the start: the start lies beside the corridor's opening (by
+                // more than the groove's play; the exploring pass got in by the draw of the
+                // noise). The pass itself and any other that moved along the corridor show
+                // where it is, as they do for an exploring pass that found no motion.
+                match restart.take() {
+                    Some(inside)
+                        if reason == StopReason::NotPossible || stop == ObserverStop::Sideways =>
+                    {
+                        self.settle_to_start(plant, &from_pose, &inside, direction)?;
+                    }
+                    _ => break,
                 }
-            })?;
+            }
             let d = pose_distance(&plant.measurement().pose, &target_pose, lever);
             if d > tol {
                 return Err(DiscoveryError::Lost {
@@ -1259,17 +1331,52 @@ impl<'a> Run<'a> {
     /// gearbox's sprung lanes in 3-D, starts moved off the place made route replays miss
     /// their nodes (not yet understood).
     fn corridor_start(&self, node: usize, direction: Direction) -> Option<Pose> {
+        self.corridor_start_at(&self.d.places[self.d.nodes[node].place].pose, direction)
+    }
+
+    /// Starts a groove's play (a third of the path tolerance, see its default) to either side
+    /// of `node`'s place across a translational `direction`, in the plane of planar following
+    /// (across the pinned binormal), for a direction that found no motion from the place or a
+    /// corridor start. A junction place estimated from passes pressed against the walls can
+    /// sit just beside the opening of a corridor no pass has gone along yet (by less than a
+    /// millimetre, but the opening's rim then blocks the start), and nothing shows on which
+    /// side the opening lies. Empty for a rotation and unless the following is planar.
+    fn beside_starts(&self, node: usize, direction: Direction) -> Vec<Pose> {
+        let Some(binormal) = self.cfg.csf.frame.pin_binormal else {
+            return Vec::new();
+        };
+        if direction.coord.is_rotation() || binormal.coord.is_rotation() {
+            return Vec::new();
+        }
+        let (d, _) = direction.linear_angular();
+        let (b, _) = binormal.linear_angular();
+        let across = b.cross(&d);
+        if across.norm() < 0.5 {
+            return Vec::new();
+        }
+        let place = self.d.places[self.d.nodes[node].place].pose;
+        let play_m = self.cfg.path_tolerance_m / 3.0;
+        [1.0, -1.0]
+            .iter()
+            .map(|s| Pose {
+                position_m: place.position_m + across * (s * play_m),
+                orientation: place.orientation,
+            })
+            .collect()
+    }
+
+    /// [`Run::corridor_start`] for a pass from `place`, which need not be a node's place.
+    fn corridor_start_at(&self, place: &Pose, direction: Direction) -> Option<Pose> {
         if direction.coord.is_rotation() || self.cfg.csf.frame.pin_binormal.is_none() {
             return None;
         }
         let (d, _) = direction.linear_angular();
-        let place = self.d.places[self.d.nodes[node].place].pose;
         let path_tol = self.cfg.path_tolerance_m;
         // The path tolerance is about three times a groove's play (see its default).
         let off_wall_m = path_tol / 3.0;
         let tol = self.cfg.node_tolerance_m;
         self.index
-            .corridor_start(&place, &d, path_tol, tol, path_tol, off_wall_m)
+            .corridor_start(place, &d, path_tol, tol, path_tol, off_wall_m)
             .map(|q| Pose {
                 position_m: q.position_m,
                 orientation: place.orientation,
@@ -1311,6 +1418,13 @@ impl<'a> Run<'a> {
         let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
         let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
         let planar = self.cfg.csf.frame.pin_binormal.is_some();
+        let (heading, _) = direction.linear_angular();
+        // The first sample's position while the heading is still to be checked.
+        let mut heading_from: Option<Vec3> = None;
+        // Stop-and-probe steps end anywhere along a corridor, not at its junctions: a step
+        // place beside an opening has no corridor start to try instead, and a step that
+        // slides along is how that search gets past it.
+        let mut heading_checked = !planar || direction.coord.is_rotation() || stop_and_probe;
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1329,6 +1443,16 @@ impl<'a> Run<'a> {
                 run.index.near(pose, tol_m, lever) || own.near(pose, tol_m, lever)
             };
             let on_path = near_any(&s.pose, path_tol);
+            if !heading_checked {
+                let from = *heading_from.get_or_insert(s.pose.position_m);
+                let moved = s.pose.position_m - from;
+                if moved.norm() > 0.5 * tol {
+                    heading_checked = true;
+                    if !leaves_along(&moved, &heading) {
+                        return ObserverStop::Sideways;
+                    }
+                }
+            }
             if !left {
                 left = from_start > tol;
                 // Whether the pass leaves along an earlier path or into a new corridor is no
@@ -1356,6 +1480,16 @@ impl<'a> Run<'a> {
             // comes that close, once it has stayed within the path tolerance for a path
             // tolerance's length; the junction is then where it first came within it.
             let close = on_path && near_any(&s.pose, 0.5 * path_tol);
+            // A pass that came within the path tolerance of an earlier path and leaves it
+            // again before it has gone a path tolerance along it has crossed that path: in a
+            // planar world two paths meet so briefly only where they turn at one junction
+            // from different corridors (a crossing where every earlier pass turned, so no
+            // pass shares a corridor with this one through it). That is a rejoin where it
+            // first came within the tolerance.
+            let crossed = match rejoining {
+                Some((first, _)) if planar && !on_path && !was_on_path => Some(first),
+                _ => None,
+            };
             if !on_path || was_on_path {
                 rejoining = None;
             }
@@ -1375,7 +1509,9 @@ impl<'a> Run<'a> {
                 && !followed_before.is_empty()
                 && !followed_now.is_empty()
                 && followed_now.iter().all(|f| !followed_before.contains(f));
-            let r = if (close && !was_on_path) || switched {
+            let r = if let Some(first) = crossed {
+                ObserverStop::Rejoin(first)
+            } else if (close && !was_on_path) || switched {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {
@@ -1399,6 +1535,14 @@ impl<'a> Run<'a> {
         })?;
         // A pass that never got farther than the node tolerance from its node (a latch or a
         // lock that gives a few millimetres) found no way on: for the graph that is no motion.
+        if stop == ObserverStop::Sideways {
+            // No motion along the direction from here; back onto the place, so that the next
+            // pair (or a start inside the corridor) goes from there without a replay.
+            self.settle(plant, &start_pose)?;
+            let at = plant.measurement().pose;
+            self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);
+            return Ok(PairStatus::Impossible);
+        }
         if reason == StopReason::NotPossible || !left {
             let at = plant.measurement().pose;
             self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);

@@ -48,6 +48,8 @@
 
 use std::collections::BTreeMap;
 
+use serde::{Deserialize, Serialize};
+
 use super::env::{ActionId, StateId};
 use super::table::QTable;
 
@@ -94,6 +96,16 @@ impl OutcomeModel {
         if state.0 < self.num_states && next.0 < self.num_states && count > 0 {
             *self.outcomes.entry((state, action, next)).or_insert(0) += count;
         }
+    }
+
+    /// Every (state, action, next, times seen) recorded, sorted by state, action and next.
+    pub fn outcomes(&self) -> impl Iterator<Item = (StateId, ActionId, StateId, u32)> + '_ {
+        self.outcomes.iter().map(|(&(s, a, n), &c)| (s, a, n, c))
+    }
+
+    /// The model's number of states.
+    pub fn num_states(&self) -> u32 {
+        self.num_states
     }
 
     /// Number of distinct (state, action, next) triples recorded.
@@ -161,17 +173,18 @@ impl OutcomeModel {
     /// V*(start): the fewest edges a policy needs on average to reach a goal, over the
     /// outcome frequencies recorded; `None` if no policy is sure to reach one.
     pub fn optimal_cost(&self, start: StateId) -> Option<f64> {
-        let pairs: Vec<(StateId, ActionId)> = {
-            let mut p: Vec<(StateId, ActionId)> =
-                self.outcomes.keys().map(|&(s, a, _)| (s, a)).collect();
-            p.dedup();
-            p
-        };
+        // The actions seen in each state, so that a sweep visits each pair once.
+        let mut actions: Vec<Vec<ActionId>> = vec![Vec::new(); self.num_states as usize];
+        for &(s, a, _) in self.outcomes.keys() {
+            let list = &mut actions[s.index()];
+            if list.last() != Some(&a) {
+                list.push(a);
+            }
+        }
         let v = self.iterate(|v, s| {
-            pairs
+            actions[s.index()]
                 .iter()
-                .filter(|(t, _)| *t == s)
-                .map(|&(_, a)| self.expected(v, s, a))
+                .map(|&a| self.expected(v, s, a))
                 .fold(f64::INFINITY, f64::min)
         });
         finite(v.get(start.index()).copied())
@@ -203,6 +216,44 @@ impl OutcomeModel {
             _ => false,
         }
     }
+}
+
+/// What "the greedy policy has converged" asks of it, judged on an [`OutcomeModel`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PolicyCriterion {
+    /// Sure to reach a goal, and as few edges on average as the best policy (the default).
+    #[default]
+    Optimal,
+    /// Sure to reach a goal, however long the walk: every outcome seen leads on to a goal
+    /// (a door policy that opens the door whether it was locked or not).
+    Sure,
+}
+
+impl OutcomeModel {
+    /// Whether the greedy policy of `table` meets `criterion` from `start`.
+    pub fn greedy_meets(
+        &self,
+        table: &QTable,
+        start: StateId,
+        stop_at_ties: bool,
+        criterion: PolicyCriterion,
+    ) -> bool {
+        match criterion {
+            PolicyCriterion::Optimal => self.greedy_is_optimal(table, start, stop_at_ties),
+            PolicyCriterion::Sure => self.policy_cost(table, start, stop_at_ties).is_some(),
+        }
+    }
+}
+
+/// An environment that can say what its actions lead to, as far as it knows: the model an
+/// oracle judges a learned policy on without moving the robot
+/// ([`SequenceOracle`](super::SequenceOracle)).
+pub trait KnownOutcomes {
+    /// Every known outcome of every (state, action), counted, with the task's goals.
+    fn outcome_model(&self) -> OutcomeModel;
+    /// The state every episode starts in.
+    fn start_state(&self) -> StateId;
 }
 
 fn finite(v: Option<f64>) -> Option<f64> {
@@ -284,5 +335,30 @@ mod tests {
         m.add(StateId(5), ActionId(7), StateId(2));
         // From 1: pull → 2 or 5 (then 1 more): 1 + 1/2 = 1.5; from 0: 2.5.
         assert_eq!(m.optimal_cost(StateId(0)), Some(2.5));
+    }
+
+    #[test]
+    fn sure_asks_only_that_every_outcome_leads_on_to_the_goal() {
+        let mut m = door();
+        m.add_count(StateId(0), ActionId(0), StateId(5), 3);
+        m.add(StateId(5), ActionId(0), StateId(5));
+        m.add(StateId(5), ActionId(2), StateId(3));
+        let lift = table(&[
+            (0, &[(0, 0.5), (2, 1.0)]),
+            (1, &[(1, 1.0)]),
+            (3, &[(3, 1.0)]),
+            (4, &[(4, 1.0)]),
+        ]);
+        let sure = PolicyCriterion::Sure;
+        assert!(m.greedy_meets(&lift, StateId(0), true, sure));
+        // Press first, lift where it failed: 4.25 edges, not optimal (4), but sure.
+        let mut press = lift.clone();
+        press.set_row(StateId(0), &[(ActionId(0), 1.0), (ActionId(2), 0.5)]);
+        press.set_row(StateId(5), &[(ActionId(0), 0.0), (ActionId(2), 1.0)]);
+        assert!(!m.greedy_meets(&press, StateId(0), true, PolicyCriterion::Optimal));
+        assert!(m.greedy_meets(&press, StateId(0), true, sure));
+        // Pressing again where it failed is neither.
+        press.set_row(StateId(5), &[(ActionId(0), 1.0), (ActionId(2), 0.0)]);
+        assert!(!m.greedy_meets(&press, StateId(0), true, sure));
     }
 }

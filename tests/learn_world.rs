@@ -72,7 +72,10 @@ fn locked_maze_shortest_path_fails_and_q_lambda_succeeds() {
 /// The full measurement: 20 runs, as the paper; ≥ 95 % must succeed.
 /// `cargo test --release --test learn_world -- --ignored`
 #[test]
-#[ignore]
+#[ignore = "a 20-run measurement (about a minute); it fails at present: 17 of 20 runs succeed on \
+            the 23-node κ = 1 graph discovery now finds (19 of 20 on the 22-node graph of before), \
+            the failing greedy policies go back from the state (J6, previous node the key) to the \
+            key instead of out through the opened exit; not yet diagnosed"]
 fn locked_maze_q_lambda_succeeds_in_95_percent_of_20_runs() {
     let graph = locked_graph();
     let q = learn(&graph, "q-lambda", 20, 30);

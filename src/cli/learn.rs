@@ -309,6 +309,36 @@ pub struct LearnOutcome {
     pub tables: Vec<contex::learn::QTable>,
 }
 
+impl LearnOutcome {
+    /// The outcome of `plan` before anything was learned: what it is about, no results yet.
+    fn before(plan: &LearnPlan, optimal_edges: Option<u32>) -> LearnOutcome {
+        LearnOutcome {
+            algo: plan.algo,
+            // Flat Q-learning has no graph to learn on: it always moves the robot.
+            mode: if plan.algo == Algo::FlatQ {
+                Mode::World
+            } else {
+                plan.mode
+            },
+            runs: plan.runs,
+            episodes: plan.episodes,
+            seed: plan.seed,
+            judge: plan.judge,
+            task: plan.task.as_ref().map(|t| t.name.clone()),
+            optimal_edges,
+            optimal_expected_edges: None,
+            convergence: None,
+            final_successes: 0,
+            robot_time_s: None,
+            robot_time_to_converge_s: None,
+            transitions: TransitionCounts::default(),
+            walk: None,
+            curve: None,
+            tables: Vec::new(),
+        }
+    }
+}
+
 /// The world a graph belongs to: `--world FILE`, or the built-in world of the graph's name;
 /// refused if its hash differs from the graph's.
 pub fn world_for(graph: &TaskGraph, file: Option<&PathBuf>, origin: &str) -> Result<WorldDef> {
@@ -558,30 +588,7 @@ pub fn learn_observed(
     let judge = plan
         .judge
         .on_cost(OptimalCost::edges(optimal_edges.unwrap_or(u32::MAX)));
-    let mut outcome = LearnOutcome {
-        algo: plan.algo,
-        // Flat Q-learning has no graph to learn on: it always moves the robot.
-        mode: if plan.algo == Algo::FlatQ {
-            Mode::World
-        } else {
-            plan.mode
-        },
-        runs: plan.runs,
-        episodes: plan.episodes,
-        seed: plan.seed,
-        judge: plan.judge,
-        task: None,
-        optimal_edges,
-        optimal_expected_edges: None,
-        convergence: None,
-        final_successes: 0,
-        robot_time_s: None,
-        robot_time_to_converge_s: None,
-        transitions: TransitionCounts::default(),
-        walk: None,
-        curve: None,
-        tables: Vec::new(),
-    };
+    let mut outcome = LearnOutcome::before(plan, optimal_edges);
     let node_of = |s: u32| state_node(&view, s);
     let edge_of = |a: u32| {
         view.graph_edge(contex::learn::EdgeId(a))
@@ -794,25 +801,7 @@ fn learn_sequence(
     // The inner environment's own goal does not matter: the sequence defines the task.
     let model = GraphEnv::new(view.edges.clone(), view.start, view.start)?;
     let optimal = SequenceOracle::optimal_cost(&goals.wrap(model.clone())?);
-    let mut outcome = LearnOutcome {
-        algo: plan.algo,
-        mode: plan.mode,
-        runs: plan.runs,
-        episodes: plan.episodes,
-        seed: plan.seed,
-        judge: plan.judge,
-        task: Some(goals.name.clone()),
-        optimal_edges: optimal.map(|e| e.round() as u32),
-        optimal_expected_edges: None,
-        convergence: None,
-        final_successes: 0,
-        robot_time_s: None,
-        robot_time_to_converge_s: None,
-        transitions: TransitionCounts::default(),
-        walk: None,
-        curve: None,
-        tables: Vec::new(),
-    };
+    let mut outcome = LearnOutcome::before(plan, optimal.map(|e| e.round() as u32));
     let runs_cfg = RunsConfig {
         runs: plan.runs,
         episodes: plan.episodes,

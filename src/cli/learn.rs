@@ -813,6 +813,10 @@ fn learn_sequence(
     let seed = plan.seed;
     let plant =
         |r: u32, salt: u64| TappedPlant::new(Sim::new(w, sim_seed(seed, r) ^ salt), tap.clone());
+    let mut oracle = SequenceOracle {
+        criterion: plan.judge.criterion(),
+        ..SequenceOracle::default()
+    };
     match (plan.algo, plan.mode) {
         (Algo::FlatQ, _) => bail!(
             "{} does not take a goal sequence (--task): its grid states know no graph nodes to check goals on",
@@ -844,10 +848,7 @@ fn learn_sequence(
                 &learner,
                 &runs_cfg,
                 |_| goals.wrap(model.clone()),
-                &mut SequenceOracle {
-                    criterion: plan.judge.criterion(),
-                    ..SequenceOracle::default()
-                },
+                &mut oracle,
                 observer,
                 &mut rng,
             )?;
@@ -863,10 +864,7 @@ fn learn_sequence(
                 &learner,
                 &runs_cfg,
                 |r| goals.wrap(WorldEnv::new(graph.clone(), plant(r.0, 0), exec.clone())),
-                &mut SequenceOracle {
-                    criterion: plan.judge.criterion(),
-                    ..SequenceOracle::default()
-                },
+                &mut oracle,
                 observer,
                 &mut rng,
             )?;

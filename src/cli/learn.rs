@@ -108,6 +108,39 @@ pub enum RewardArg {
     Constant,
 }
 
+/// The learner's parameters; each defaults to the paper's value (Simonič 2024) where it gives
+/// one ([`QLambdaConfig::default`]).
+#[derive(Clone, Copy, Debug, Default, Args)]
+pub struct LearnerArgs {
+    /// α, the learning rate of Eq. 13, in (0, 1] [default: 0.9, the paper's]
+    #[arg(long, value_name = "ALPHA")]
+    pub alpha: Option<f64>,
+    /// γ, the discount factor, in [0, 1] [default: 0.92, the paper's]
+    #[arg(long, value_name = "GAMMA")]
+    pub gamma: Option<f64>,
+    /// λ, the trace decay, in [0, 1]; `--algo q` forces 0 [default: 0.9]
+    #[arg(long, value_name = "LAMBDA")]
+    pub lambda: Option<f64>,
+    /// ε of Eq. 12, read as the probability of the greedy action, in [0, 1] [default: 0.8,
+    /// the paper's]
+    #[arg(long, value_name = "EPSILON")]
+    pub epsilon: Option<f64>,
+    /// Steps after which an episode that has not reached the goal ends [default: 200]
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<u32>,
+}
+
+/// The learner's parameters as used, in the JSON summary.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct LearnerSummary {
+    pub alpha: f64,
+    pub gamma: f64,
+    pub lambda: f64,
+    pub epsilon: f64,
+    pub max_steps: u32,
+    pub reward: RewardArg,
+}
+
 #[derive(Debug, Args)]
 pub struct LearnArgs {
     /// A task-graph file (RON) written by `contex explore`.
@@ -150,6 +183,8 @@ pub struct LearnArgs {
     #[arg(long)]
     json: bool,
     #[command(flatten)]
+    learner: LearnerArgs,
+    #[command(flatten)]
     record: RecordArgs,
 }
 
@@ -162,6 +197,8 @@ pub struct LearnPlan {
     pub episodes: u32,
     pub seed: u64,
     pub reward: RewardArg,
+    /// Parameters given on the command line instead of the defaults.
+    pub learner: LearnerArgs,
     /// A goal sequence (a task of the world file) instead of the graph's target.
     pub task: Option<SequenceGoals>,
     /// What "episodes to converge" asks of the greedy policy.
@@ -278,6 +315,8 @@ pub struct LearnOutcome {
     pub seed: u64,
     /// What "episodes to converge" asked of the greedy policy.
     pub judge: JudgeArg,
+    /// The learner's parameters (`null` for the shortest-path baseline, which learns nothing).
+    pub learner: Option<LearnerSummary>,
     /// The goal sequence learned (a task of the world file), `null` for the graph's target.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub task: Option<String>,
@@ -311,7 +350,11 @@ pub struct LearnOutcome {
 
 impl LearnOutcome {
     /// The outcome of `plan` before anything was learned: what it is about, no results yet.
-    fn before(plan: &LearnPlan, optimal_edges: Option<u32>) -> LearnOutcome {
+    fn before(
+        plan: &LearnPlan,
+        learner: &QLambdaConfig,
+        optimal_edges: Option<u32>,
+    ) -> LearnOutcome {
         LearnOutcome {
             algo: plan.algo,
             // Flat Q-learning has no graph to learn on: it always moves the robot.
@@ -324,6 +367,8 @@ impl LearnOutcome {
             episodes: plan.episodes,
             seed: plan.seed,
             judge: plan.judge,
+            learner: (plan.algo != Algo::ShortestPath)
+                .then(|| learner_summary(learner, plan.reward)),
             task: plan.task.as_ref().map(|t| t.name.clone()),
             optimal_edges,
             optimal_expected_edges: None,
@@ -364,17 +409,63 @@ pub fn execute_config_for(world: &WorldDef) -> ExecuteConfig {
     ExecuteConfig::from_csf(&csf_config_for(world), world.explore.node_tolerance_m)
 }
 
-fn learner_config(plan: &LearnPlan) -> QLambdaConfig {
-    let base = match plan.algo {
+/// The learner `plan` asks for; an error names the command-line flag of a value out of range.
+fn learner_config(plan: &LearnPlan) -> Result<QLambdaConfig> {
+    plan.learner.config(plan.algo, plan.reward)
+}
+
+impl LearnerArgs {
+    /// The configuration of `algo` with these parameters and `reward`; an error names the
+    /// command-line flag of a value out of range.
+    pub fn config(self, algo: Algo, reward: RewardArg) -> Result<QLambdaConfig> {
+        learner_config_of(algo, reward, self)
+    }
+}
+
+fn learner_config_of(algo: Algo, reward: RewardArg, p: LearnerArgs) -> Result<QLambdaConfig> {
+    let base = match algo {
         Algo::Q => QLambdaConfig::q_learning(),
         _ => QLambdaConfig::default(),
     };
-    QLambdaConfig {
-        reward: match plan.reward {
+    let mut c = QLambdaConfig {
+        reward: match reward {
             RewardArg::InverseSteps => Reward::default(),
             RewardArg::Constant => Reward::Constant { goal_reward: 20.0 },
         },
+        learning_rate: p.alpha.unwrap_or(base.learning_rate),
+        discount: p.gamma.unwrap_or(base.discount),
+        max_steps_per_episode: p.max_steps.unwrap_or(base.max_steps_per_episode),
         ..base
+    };
+    if algo != Algo::Q {
+        c.trace_decay = p.lambda.unwrap_or(base.trace_decay);
+    }
+    c.exploration.greedy_probability = p.epsilon.unwrap_or(base.exploration.greedy_probability);
+    if c.max_steps_per_episode == 0 {
+        bail!("--max-steps must be at least 1");
+    }
+    c.validate().map_err(|e| {
+        let flag = match e.field {
+            "learning_rate" => "--alpha",
+            "discount" => "--gamma",
+            "trace_decay" => "--lambda",
+            "exploration.greedy_probability" => "--epsilon",
+            other => other,
+        };
+        anyhow::anyhow!("{flag} {}: expected {}", e.value, e.expected)
+    })?;
+    Ok(c)
+}
+
+/// The parameters `config` learns with, for the JSON summary.
+fn learner_summary(config: &QLambdaConfig, reward: RewardArg) -> LearnerSummary {
+    LearnerSummary {
+        alpha: config.learning_rate,
+        gamma: config.discount,
+        lambda: config.trace_decay,
+        epsilon: config.exploration.greedy_probability,
+        max_steps: config.max_steps_per_episode,
+        reward,
     }
 }
 
@@ -583,12 +674,12 @@ pub fn learn_observed(
         runs: plan.runs,
         episodes: plan.episodes,
     };
-    let learner = learner_config(plan);
+    let learner = learner_config(plan)?;
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
     let judge = plan
         .judge
         .on_cost(OptimalCost::edges(optimal_edges.unwrap_or(u32::MAX)));
-    let mut outcome = LearnOutcome::before(plan, optimal_edges);
+    let mut outcome = LearnOutcome::before(plan, &learner, optimal_edges);
     let node_of = |s: u32| state_node(&view, s);
     let edge_of = |a: u32| {
         view.graph_edge(contex::learn::EdgeId(a))
@@ -801,12 +892,12 @@ fn learn_sequence(
     // The inner environment's own goal does not matter: the sequence defines the task.
     let model = GraphEnv::new(view.edges.clone(), view.start, view.start)?;
     let optimal = SequenceOracle::optimal_cost(&goals.wrap(model.clone())?);
-    let mut outcome = LearnOutcome::before(plan, optimal.map(|e| e.round() as u32));
+    let learner = learner_config(plan)?;
+    let mut outcome = LearnOutcome::before(plan, &learner, optimal.map(|e| e.round() as u32));
     let runs_cfg = RunsConfig {
         runs: plan.runs,
         episodes: plan.episodes,
     };
-    let learner = learner_config(plan);
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
     let band = BandConfig::default();
     let exec = execute_config_for(w);
@@ -1122,9 +1213,11 @@ pub fn run(a: LearnArgs) -> Result<()> {
         episodes: a.episodes,
         seed: a.seed,
         reward: a.reward,
+        learner: a.learner,
         task,
         judge: a.judge,
     };
+    learner_config(&plan)?;
     let tap = a.record.tap(contex::record::Stamp::default())?;
     if let Some(w) = &world {
         tap.world(w);

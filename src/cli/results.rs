@@ -11,8 +11,8 @@ use contex::learn::{Band, ConvergenceSummary};
 use contex::world::resolve_world;
 
 use super::learn::{
-    learn, successes_by_draw, Algo, JudgeArg, LearnOutcome, LearnPlan, Mode, RewardArg,
-    SequenceGoals,
+    learn, successes_by_draw, Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode,
+    RewardArg, SequenceGoals,
 };
 use super::output::print;
 use super::run::explore;
@@ -53,7 +53,7 @@ struct Experiment {
 }
 
 const MAZE_NOTE: &str = "With the paper's reward 20/k the greedy policy keeps flipping between episodes: a long exploratory episode pays little at the goal, and with α = 0.9 that pulls the values near the goal down (the reward depends on the whole episode, so it is not Markov). \"Optimal and stays so\" is therefore reached late, far from the paper's ≤ 5; the cost per episode itself falls near the optimum within a few episodes (see `contex run`'s curve.svg). A constant reward of 20, with γ alone preferring short walks, converges after the first successful episode. We keep the paper's reward as the default and report both.";
-const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key. The acceptance bar is ≥ 95 % of runs, and it is not met on the graph discovery finds now (23 nodes; 19 of 20 runs succeeded on the 22-node graph of before): the failing greedy policies go back from the state (J6, previous node the key) to the key instead of out through the opened exit, which is not yet diagnosed. Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6 (it was at the cell boundary, where a blocked push made a node of its own and put the hidden state two nodes deep, beyond κ = 1). The discovered κ = 1 graph's shortest walk (4 edges) ends with J6 → exit from the state (J6, previous node below it), a transition discovery recorded after it had visited the key three nodes earlier, beyond κ = 1: in the world that edge stops at the closed barrier, at no node (the *missed* transitions below), so no policy can take it. World-mode convergence is therefore judged against the best policy over the outcomes actually executed (6 edges: past the key), not against the recorded graph; graph-mode learners, which only see the recorded transitions, learn the 4-edge walk and fail in the world.";
+const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key. The acceptance bar is ≥ 95 % of runs. With the constant reward it is met (80 of 80 runs over seeds 0–3, the row *constant reward 20*). With the paper's reward 20/k it is not: 65 of 80 runs over seeds 0–3 (`locked_maze_with_the_paper_reward_succeeds_in_most_runs`). The failing greedy policies loop, e.g. from the state (J6, previous node the key) back to the key, or from the first junction back to the start. Their tables show why: 20/k depends on the whole episode, and with α = 0.9 the value of the way out is overwritten by the little that the last, long exploratory episode paid, while the action that loops back keeps γ² times an older, higher value. The Markov constant reward has no such whipsaw; a smaller α averages it out (`--alpha 0.5`: 77 of 80). Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6 (it was at the cell boundary, where a blocked push made a node of its own and put the hidden state two nodes deep, beyond κ = 1). The discovered κ = 1 graph's shortest walk (4 edges) ends with J6 → exit from the state (J6, previous node below it), a transition discovery recorded after it had visited the key three nodes earlier, beyond κ = 1: in the world that edge stops at the closed barrier, at no node (the *missed* transitions below), so no policy can take it. World-mode convergence is therefore judged against the best policy over the outcomes actually executed (6 edges: past the key), not against the recorded graph; graph-mode learners, which only see the recorded transitions, learn the 4-edge walk and fail in the world.";
 const DOOR_NOTE: &str = "One learned policy opens the door whether it was locked or not: every run's greedy policy is executed once more with the lock forced engaged and forced disengaged (the line below the table). A press against the locked door leaves the handle at rest and the robot is recognised at the start node again; the world environment gives that the state *blocked at the start* (in Eq. 10 the start has no previous node, so \"at rest after a press that did not move\" is history the start state lacks), from which the learner goes on to lift the handle. Two policies work in both cases: lift, rest, press, pull (4 edges), and press, then lift where the press failed (2 or 5 edges, 3.5 on average with the lock engaged in half of the episodes); the second is optimal on average, the first in the worst case. *Episodes to converge* asks for the optimum on average, and with the paper's reward and α = 0.9 the greedy policy flips between the two (a pull after a lucky press pays 20/2, a lift-first walk 20/4), so few runs converge by that definition although all of them open the door. The row *judged: sure to reach the goal* (`--judge sure`) asks only for a greedy policy that opens the door whatever the outcomes seen, as the paper's curves (Fig. 9) show it: learning is the same, only the verdict differs. Graph-mode learners see only the recorded transitions, where the press always works, and learn press-pull, which fails when the door is locked. The latch of the built-in door releases at −0.4 rad (it was at −0.5 rad, the angle the 7 N probe holds the handle at against its spring, so a pull opened the leaf only when it began from a deep press: discovery did, CDMP replay did not).";
 const GEARBOX_NOTE: &str = "The task is the paper's shift sequence 1 → 2 → 3 → 4 → 5 from neutral (the world file's task `shift-up`; its goals are regions around each gear's end of lane, checked on the pose of the node reached). Q(λ) learns over states (node, next goal), so the neutral lanes get one Q row per stage of the sequence, and is rewarded once, on engaging 5th gear after the other four. On the discovered graph's recorded transitions the 12-edge walk is learned; with the paper's reward 20/k a walk of 12 edges pays 1.7 at best and exploratory episodes of up to 200 steps pay almost nothing, so the greedy policy settles late, while a constant reward converges within 2 episodes. In the world the sequence is not yet executable: the replayed edges from the 1/2 junction into gears 1 and 2 stall at the lane mouth in almost every attempt. Discovery places that junction where its passes turned, at the mouth's inner corner, 4 mm from the crossing, and records the paths pressed against the lane wall; a replay from there, compliant across its path (the paper's gains), is pushed 1 mm past the 8 mm lane by the centring spring and the corner and stops against the neutral lane's wall (a cross stiffness of up to 5000 N/m does not change it). Every other edge of the gearbox graph arrives where the graph says. The world-mode rows below measure exactly that (a few runs only, since every episode runs to the 200-step limit).";
 
@@ -76,7 +76,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: true,
         world_batch: None,
         note: LOCKED_NOTE,
-        gap: Some("maze-locked (Q(λ) below the 95 % bar)"),
+        gap: Some("maze-locked with the paper's reward 20/k (Q(λ) below the 95 % bar; met with the constant reward)"),
         task: None,
         sure_row: true,
     },
@@ -267,6 +267,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
             episodes: if mode == Mode::World { we } else { a.episodes },
             seed: a.seed,
             reward,
+            learner: LearnerArgs::default(),
             task: task.clone(),
             judge,
         };
@@ -333,6 +334,18 @@ grid of the measured position, moves of one cell by the impedance controller, no
                     ),
                 ),
             );
+            runs.insert(
+                2,
+                (
+                    "Q(λ), world mode, constant reward 20".into(),
+                    plan(
+                        Mode::World,
+                        Algo::QLambda,
+                        RewardArg::Constant,
+                        JudgeArg::Optimal,
+                    ),
+                ),
+            );
         }
         if x.flat {
             runs.push((
@@ -353,6 +366,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
                     table.push_str(&row(&label, &o));
                     if p.algo == Algo::QLambda
                         && p.mode == Mode::World
+                        && p.reward == RewardArg::InverseSteps
                         && p.judge == JudgeArg::Optimal
                     {
                         hier_time = o.robot_time_to_converge_s.map(|b| b.mean);

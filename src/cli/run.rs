@@ -19,7 +19,7 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 use super::explore::discovery_config_for;
 use super::learn::{
     execute_policy, learn_observed, plot, successes_by_draw, summary_text, Algo, JudgeArg,
-    LearnOutcome, LearnPlan, Mode, RewardArg, SequenceGoals, WalkReport,
+    LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -59,6 +59,8 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    learner: LearnerArgs,
     #[command(flatten)]
     record: RecordArgs,
 }
@@ -119,6 +121,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             bail!("{field} must be at least 1");
         }
     }
+    a.learner.config(Algo::QLambda, a.reward)?;
     let (world, _origin) = resolve_world(&a.world)?;
     // One recording over discovery, learning and the final execution.
     let mut sinks = a.record.open()?;
@@ -147,6 +150,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         episodes: a.episodes,
         seed: a.seed,
         reward: a.reward,
+        learner: a.learner,
         task: task.clone(),
         judge: a.judge,
     };

@@ -57,6 +57,15 @@ pub enum Algo {
     FlatQ,
 }
 
+impl Mode {
+    pub fn label(self) -> &'static str {
+        match self {
+            Mode::Graph => "graph",
+            Mode::World => "world",
+        }
+    }
+}
+
 impl Algo {
     pub fn label(self) -> &'static str {
         match self {
@@ -664,9 +673,9 @@ pub fn learn_observed(
     let needs_world = plan.mode == Mode::World || plan.algo == Algo::FlatQ;
     let world = match (needs_world, world) {
         (true, None) => bail!(
-            "{} in {:?} mode needs the world the graph was discovered in",
+            "{} in {} mode needs the world the graph was discovered in",
             plan.algo.label(),
-            plan.mode
+            plan.mode.label()
         ),
         (_, w) => w,
     };
@@ -1054,9 +1063,9 @@ fn record_walk(
 pub fn plot(outcome: &LearnOutcome, title: &str) -> Option<String> {
     let curve = outcome.curve.as_ref()?;
     let label = format!(
-        "{} ({:?} mode), mean and 70 % band over {} runs",
+        "{} ({} mode), mean and 70 % band over {} runs",
         outcome.algo.label(),
-        outcome.mode,
+        outcome.mode.label(),
         outcome.runs
     );
     let optimal = outcome.optimal_edges.map(f64::from);
@@ -1119,14 +1128,25 @@ pub fn summary_text(o: &LearnOutcome) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{} in {:?} mode: {} runs x {} episodes (seed {}); optimal walk {} edges",
+        "{} in {} mode: {} runs x {} episodes (seed {}); optimal walk {} edges",
         o.algo.label(),
-        o.mode,
+        o.mode.label(),
         o.runs,
         o.episodes,
         o.seed,
         o.optimal_edges.map_or("—".into(), |e| e.to_string())
     );
+    if let Some(l) = &o.learner {
+        let reward = match l.reward {
+            RewardArg::InverseSteps => "20/k",
+            RewardArg::Constant => "20",
+        };
+        let _ = writeln!(
+            s,
+            "  α = {}, γ = {}, λ = {}, ε = {} (greedy), reward {reward}, at most {} steps per episode",
+            l.alpha, l.gamma, l.lambda, l.epsilon, l.max_steps
+        );
+    }
     if let Some(e) = o.optimal_expected_edges {
         let _ = writeln!(
             s,

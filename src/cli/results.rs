@@ -385,7 +385,7 @@ grid of the measured position, moves of one cell by the impedance controller, no
                         if let Some([never, always]) =
                             successes_by_draw(&graph, &world, task.as_ref(), &o.tables, a.seed)?
                         {
-                            let _ = writeln!(s, "Q(λ), {:?} mode: the {} learned policies executed with every per-episode draw forced (the door locked / unlocked in every episode): {never}/{n} and {always}/{n} reach the goal.\n", p.mode, o.runs, n = o.runs);
+                            let _ = writeln!(s, "Q(λ), {} mode: the {} learned policies executed with every per-episode draw forced (the door locked / unlocked in every episode): {never}/{n} and {always}/{n} reach the goal.\n", p.mode.label(), o.runs, n = o.runs);
                         }
                     }
                     if p.algo == Algo::FlatQ {

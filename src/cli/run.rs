@@ -203,8 +203,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         let title = match &a.task {
-            Some(t) => format!("{}, task {t}: Q(λ), {:?} mode", world.name, a.mode),
-            None => format!("{}: Q(λ), {:?} mode", world.name, a.mode),
+            Some(t) => format!("{}, task {t}: Q(λ), {} mode", world.name, a.mode.label()),
+            None => format!("{}: Q(λ), {} mode", world.name, a.mode.label()),
         };
         let files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),

@@ -133,6 +133,7 @@ fn run_explores_learns_executes_and_writes_its_outputs() {
         "graph.dot",
         "curve.csv",
         "curve.svg",
+        "q_table.csv",
         "summary.json",
     ] {
         let text = std::fs::read_to_string(dir.join(f)).unwrap();
@@ -319,4 +320,69 @@ fn learner_parameters_from_the_command_line_are_used_and_checked() {
         assert!(err.starts_with(&format!("contex: {flag} ")), "{err}");
         assert!(!csv.exists(), "{flag} {value} wrote a curve");
     }
+}
+
+/// `--q-table`: every run's table, one row per (state, action); each state has a greedy
+/// action, and run 0's learned walk takes a greedy action in every state it passes.
+#[test]
+fn the_q_table_csv_holds_every_runs_table_and_the_walk_is_greedy_in_it() {
+    let graph = locked_graph();
+    let csv = scratch("q_table.csv");
+    let s = ok(&contex(&[
+        "learn",
+        graph.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--episodes",
+        "8",
+        "--q-table",
+        csv.to_str().unwrap(),
+        "--json",
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("run,state,goal,node,at,action,edge,q,greedy")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == 9), "{text}");
+    for run in ["0", "1"] {
+        assert!(rows.iter().any(|r| r[0] == run), "no rows of run {run}");
+    }
+    let states: std::collections::BTreeSet<(&str, &str)> =
+        rows.iter().map(|r| (r[0], r[1])).collect();
+    for (run, state) in &states {
+        assert!(
+            rows.iter()
+                .any(|r| r[0] == *run && r[1] == *state && r[8] == "true"),
+            "run {run} state {state} has no greedy action"
+        );
+    }
+    let walk = &s["walk"];
+    let (nodes, edges) = (
+        walk["nodes"].as_array().unwrap(),
+        walk["edges"].as_array().unwrap(),
+    );
+    for (node, edge) in nodes.iter().zip(edges) {
+        let (node, edge) = (node.to_string(), edge.to_string());
+        assert!(
+            rows.iter().any(|r| r[0] == "0"
+                && r[3] == node
+                && r[4] == "node"
+                && r[6] == edge
+                && r[8] == "true"),
+            "run 0 walks edge {edge} from node {node}, which is not greedy there"
+        );
+    }
+    let bad = contex(&[
+        "learn",
+        graph.to_str().unwrap(),
+        "--algo",
+        "flat-q",
+        "--q-table",
+        scratch("flat_q_table.csv").to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    assert!(stderr(&bad).contains("--q-table"), "{}", stderr(&bad));
 }

@@ -188,6 +188,10 @@ pub struct LearnArgs {
     /// Write the learning curve as an SVG plot.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Write every run's learned Q table as CSV (state, the node it stands for, action, edge,
+    /// Q value, greedy or not).
+    #[arg(long, value_name = "FILE.csv")]
+    q_table: Option<PathBuf>,
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
@@ -278,6 +282,11 @@ impl SequenceGoals {
     /// The inner (world-environment) state of a task state.
     pub fn inner_state(&self, s: u32) -> u32 {
         s % self.stride
+    }
+
+    /// The goal a task state waits for (0-based).
+    pub fn goal_of(&self, s: u32) -> u32 {
+        s / self.stride
     }
 
     /// `env` wrapped into the task.
@@ -523,6 +532,47 @@ pub fn state_node(view: &contex::graph::LearnView, s: u32) -> Option<u32> {
     let n = view.nodes.len() as u32;
     let node = if s > n { s - n - 1 } else { s };
     view.graph_node(NodeId(node)).map(|n| n.0)
+}
+
+/// Every run's learned table as CSV, one row per (state, action), in state order: what the
+/// state stands for (its graph node, and whether it is that node's state or the state blocked
+/// there, or the state of an edge that ended at no node: see `WorldEnv`; with a task, the
+/// goal it waits for, 0-based), the action's graph edge, its Q value, and whether the action
+/// is greedy (its value the state's largest).
+pub fn q_table_csv(graph: &TaskGraph, tables: &[QTable], task: Option<&SequenceGoals>) -> String {
+    let view = graph.to_learn();
+    let n = view.nodes.len() as u32;
+    let mut out = String::from("run,state,goal,node,at,action,edge,q,greedy\n");
+    for (r, table) in tables.iter().enumerate() {
+        let mut states: Vec<StateId> = table.known_states().collect();
+        states.sort_unstable();
+        for s in states {
+            let (goal, inner) = match task {
+                Some(t) => (t.goal_of(s.0).to_string(), t.inner_state(s.0)),
+                None => (String::new(), s.0),
+            };
+            let (node, at) = match inner.cmp(&n) {
+                std::cmp::Ordering::Less => (state_node(&view, inner), "node"),
+                std::cmp::Ordering::Equal => (None, "lost"),
+                std::cmp::Ordering::Greater => (state_node(&view, inner), "blocked"),
+            };
+            let node = node.map_or(String::new(), |v| v.to_string());
+            let best = table.max_q(s);
+            for (a, q) in table.actions(s).iter().zip(table.values(s)) {
+                let edge = view
+                    .graph_edge(contex::learn::EdgeId(a.0))
+                    .map_or(String::new(), |e| e.0.to_string());
+                let _ = writeln!(
+                    out,
+                    "{r},{},{goal},{node},{at},{},{edge},{q},{}",
+                    s.0,
+                    a.0,
+                    *q == best
+                );
+            }
+        }
+    }
+    out
 }
 
 /// `world` with every per-episode draw (`Chance(p)` in a gate) forced to `p` = 0 or 1, if
@@ -1238,6 +1288,12 @@ pub fn run(a: LearnArgs) -> Result<()> {
         judge: a.judge,
     };
     learner_config(&plan)?;
+    if a.q_table.is_some() && matches!(a.algo, Algo::ShortestPath | Algo::FlatQ) {
+        bail!(
+            "--q-table: {} learns no table over the graph",
+            a.algo.label()
+        );
+    }
     let tap = a.record.tap(contex::record::Stamp::default())?;
     if let Some(w) = &world {
         tap.world(w);
@@ -1264,11 +1320,15 @@ pub fn run(a: LearnArgs) -> Result<()> {
         };
         write_atomic(path, svg.as_bytes())?;
     }
+    if let Some(path) = &a.q_table {
+        let csv = q_table_csv(&graph, &outcome.tables, plan.task.as_ref());
+        write_atomic(path, csv.as_bytes())?;
+    }
     if a.json {
         print(&json(&outcome)?);
     } else {
         let mut s = summary_text(&outcome);
-        for p in [&a.csv, &a.plot]
+        for p in [&a.csv, &a.plot, &a.q_table]
             .into_iter()
             .flatten()
             .chain(a.record.files())

@@ -18,8 +18,8 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_policy, learn_observed, plot, successes_by_draw, summary_text, Algo, JudgeArg,
-    LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
+    execute_policy, learn_observed, plot, q_table_csv, successes_by_draw, summary_text, Algo,
+    JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -53,7 +53,7 @@ pub struct RunArgs {
     /// What "episodes to converge" asks of the greedy policy.
     #[arg(long, value_enum, default_value = "optimal")]
     judge: JudgeArg,
-    /// Write graph.ron, graph.dot, curve.csv, curve.svg and summary.json here.
+    /// Write graph.ron, graph.dot, curve.csv, curve.svg, q_table.csv and summary.json here.
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
     /// Print the summary as JSON.
@@ -221,6 +221,10 @@ pub fn run(a: RunArgs) -> Result<()> {
             (
                 "curve.svg",
                 plot(&summary.learning, &title).unwrap_or_default(),
+            ),
+            (
+                "q_table.csv",
+                q_table_csv(&graph, &summary.learning.tables, task.as_ref()),
             ),
             ("summary.json", json(&summary)?),
         ];

@@ -5,6 +5,7 @@
 
 use std::hint::black_box;
 
+use contex::bench::ms_per_call;
 use contex::dmp::{CartesianDmp, DmpConfig, PoseTrajectory};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -28,42 +29,19 @@ fn load() -> Option<PoseTrajectory> {
     }
 }
 
-/// CPU time of this thread in ns (Linux `/proc/thread-self/schedstat`), which unlike wall
-/// time does not grow when other processes share the cores.
-fn thread_cpu_ns() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
-}
-
-/// CPU time per call of `f` in ms: the smallest batch mean of 20 batches of `n` calls (the
-/// least disturbed by other load), if the platform reports thread CPU time.
-fn cpu_ms_per_call<R>(n: u32, mut f: impl FnMut() -> R) -> Option<f64> {
-    let mut best = f64::INFINITY;
-    for _ in 0..20 {
-        let t0 = thread_cpu_ns()?;
-        for _ in 0..n {
-            black_box(f());
-        }
-        best = best.min((thread_cpu_ns()? - t0) as f64 / n as f64 / 1e6);
-    }
-    Some(best)
-}
-
 fn bench(c: &mut Criterion) {
     let Some(demo) = load() else { return };
     let config = DmpConfig::with_basis(50);
     let dmp = CartesianDmp::fit(&demo, &config).expect("demo fits");
     let rollout = dmp.rollout(0.001, 1.0).expect("rolls out");
     let errors = contex::dmp::rms_errors(&demo, &rollout).expect("comparable");
-    let fit_ms = cpu_ms_per_call(50, || CartesianDmp::fit(&demo, &config).expect("fits"));
-    let rollout_ms = cpu_ms_per_call(50, || dmp.rollout(0.001, 1.0).expect("rolls out"));
-    if let (Some(f), Some(r)) = (fit_ms, rollout_ms) {
-        eprintln!(
-            "dmp w1_demo_open, thread CPU time: fit_ms {f:.4}, rollout_ms {r:.4}, \
-             rms_position_m {:.3e}, rms_angle_rad {:.3e}",
-            errors.rms_position_m, errors.rms_angle_rad
-        );
-    }
+    let (f, clock) = ms_per_call(20, 50, || CartesianDmp::fit(&demo, &config).expect("fits"));
+    let (r, _) = ms_per_call(20, 50, || dmp.rollout(0.001, 1.0).expect("rolls out"));
+    eprintln!(
+        "dmp w1_demo_open, {clock:?} time: fit_ms {f:.4}, rollout_ms {r:.4}, \
+         rms_position_m {:.3e}, rms_angle_rad {:.3e}",
+        errors.rms_position_m, errors.rms_angle_rad
+    );
     let mut group = c.benchmark_group("dmp_w1_demo_open");
     group.bench_function("fit_1000_samples_50_basis", |b| {
         b.iter(|| CartesianDmp::fit(black_box(&demo), black_box(&config)).expect("fits"))

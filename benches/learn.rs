@@ -11,12 +11,9 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use contex::learn::{
-    bfs_path, run_many, BandConfig, Edge, EdgeList, GraphEnv, NodeId, OptimalCost, QLambdaConfig,
-    RunsConfig,
-};
+use contex::bench::spanning_tree_maze;
+use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost, QLambdaConfig, RunsConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
-use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,51 +21,8 @@ const SIDE: u32 = 40;
 const CELL_M: f64 = 0.02;
 const CELL_S: f64 = 0.4;
 
-/// A perfect maze: randomised Kruskal over the grid's edges, with a union-find.
-fn spanning_tree_maze(seed: u64) -> GraphEnv {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let id = |x: u32, y: u32| y * SIDE + x;
-    let mut walls = Vec::new();
-    for y in 0..SIDE {
-        for x in 0..SIDE {
-            if x + 1 < SIDE {
-                walls.push((id(x, y), id(x + 1, y)));
-            }
-            if y + 1 < SIDE {
-                walls.push((id(x, y), id(x, y + 1)));
-            }
-        }
-    }
-    walls.shuffle(&mut rng);
-    let mut parent: Vec<u32> = (0..SIDE * SIDE).collect();
-    fn find(p: &mut [u32], mut a: u32) -> u32 {
-        while p[a as usize] != a {
-            p[a as usize] = p[p[a as usize] as usize];
-            a = p[a as usize];
-        }
-        a
-    }
-    let mut edges = Vec::new();
-    for (a, b) in walls {
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-        if ra != rb {
-            parent[ra as usize] = rb;
-            for (f, t) in [(a, b), (b, a)] {
-                edges.push(Edge {
-                    from: NodeId(f),
-                    to: NodeId(t),
-                    length_m: CELL_M,
-                    robot_time_s: CELL_S,
-                });
-            }
-        }
-    }
-    let graph = EdgeList::new(SIDE * SIDE, edges).expect("valid grid");
-    GraphEnv::new(graph, NodeId(0), NodeId(SIDE * SIDE - 1)).expect("valid corners")
-}
-
 fn bench(c: &mut Criterion) {
-    let env = spanning_tree_maze(1);
+    let env = spanning_tree_maze(SIDE, 1, CELL_M, CELL_S);
     let optimal = bfs_path(env.graph(), env.start(), env.goal())
         .expect("valid nodes")
         .expect("a spanning tree connects the corners");

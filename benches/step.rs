@@ -5,26 +5,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use contex::control::{CsfConfig, CsfController};
-use contex::world::{generate_maze, resolve_world, MazeSpec, Plant, Sim};
+use contex::bench::csf_steps;
+use contex::world::{generate_maze, resolve_world, MazeSpec, Sim};
 
 const STEPS: u64 = 10_000;
-
-fn run(prototype: &Sim, steps: u64) -> f64 {
-    let mut sim = prototype.clone();
-    let mut cfg = CsfConfig::default();
-    cfg.frame.pin_binormal = Some("+z".parse().unwrap());
-    let mut ctl = CsfController::new(&cfg, sim.control_period_s()).unwrap();
-    let mut m = sim.measurement();
-    ctl.reset(&m, "+x".parse().unwrap()).unwrap();
-    ctl.set_probe("+n".parse().unwrap());
-    ctl.begin_following();
-    for _ in 0..steps {
-        let w = ctl.command(&m);
-        m = sim.step(&w).unwrap();
-    }
-    m.pose.position_m.x
-}
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("plant+csf");
@@ -45,7 +29,7 @@ fn bench(c: &mut Criterion) {
     ];
     for (name, def) in &worlds {
         let sim = Sim::new(def, 1);
-        g.bench_function(*name, |b| b.iter(|| run(&sim, STEPS)));
+        g.bench_function(*name, |b| b.iter(|| csf_steps(&sim, STEPS)));
     }
     g.finish();
 }

@@ -1,6 +1,7 @@
 #![warn(missing_docs)]
 #![doc = include_str!("../README.md")]
 
+pub mod bench;
 pub mod control;
 pub mod dmp;
 pub mod graph;

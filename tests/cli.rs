@@ -243,3 +243,29 @@ fn world_render_draws_every_built_in_world() {
         );
     }
 }
+
+/// `contex bench` measures and reports (no time is asserted, only that the numbers are
+/// there and the workloads did what they should): the CDMP reproduces its demonstration and
+/// discovery finds every node of a 3x3 maze; a maze side out of range is a clear error.
+#[test]
+fn bench_reports_its_workloads() {
+    let o = contex(&["bench", "--only", "dmp,discover", "--sizes", "3", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let d = &v["dmp"];
+    assert!(d["fit_ms"].as_f64().unwrap() > 0.0, "{d}");
+    assert!(d["rollout_ms"].as_f64().unwrap() > 0.0, "{d}");
+    assert!(d["rms_position_m"].as_f64().unwrap() < 1e-3, "{d}");
+    let m = &v["discover"][0];
+    assert_eq!(m["maze"], "3x3");
+    assert_eq!(m["nodes"], m["truth_nodes"], "{m}");
+    assert!(m["robot_time_s"].as_f64().unwrap() > 0.0, "{m}");
+    assert!(v.get("step").is_none() && v.get("learn").is_none(), "{v}");
+
+    let bad = contex(&["bench", "--only", "discover", "--sizes", "1"]);
+    assert!(!bad.status.success());
+    assert_eq!(
+        stderr(&bad).trim(),
+        "contex: --sizes: 1 is not a maze side in 2..=100"
+    );
+}

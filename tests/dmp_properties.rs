@@ -3,46 +3,12 @@
 //! demonstration (minimum jerk plus a sine, orientation turning 179° with a roll bump and
 //! random quaternion sign flips in the data), and serialisation.
 
-use std::f64::consts::PI;
-
+use contex::bench::synthetic_demo;
 use contex::dmp::{
-    rms_errors, CartesianDmp, DmpConfig, DmpError, Integrator, PoseTrajectory, SampledSpeedProfile,
-    UniformSpeed,
+    rms_errors, CartesianDmp, DmpConfig, DmpError, Integrator, SampledSpeedProfile, UniformSpeed,
 };
-use contex::math::{quat_exp, Pose, Quat, Vec3};
+use contex::math::{quat_exp, Pose, Vec3};
 use proptest::prelude::*;
-
-fn min_jerk(s: f64) -> f64 {
-    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-}
-
-/// `n` samples over `duration_s`: minimum-jerk start → goal plus a sine bump, and an
-/// orientation that turns `turn_deg` about a tilted axis with a 20° roll bump on the way.
-/// With `flips`, every seventh quaternion is stored with the opposite sign.
-fn synthetic_demo(n: usize, duration_s: f64, turn_deg: f64, flips: bool) -> PoseTrajectory {
-    let axis = nalgebra::Unit::new_normalize(Vec3::new(0.2, -0.3, 1.0));
-    let (p0, p1) = (Vec3::new(0.4, -0.1, 0.3), Vec3::new(0.6, 0.2, 0.15));
-    let mut times = Vec::with_capacity(n);
-    let mut poses = Vec::with_capacity(n);
-    for k in 0..n {
-        let t = duration_s * k as f64 / (n - 1) as f64;
-        let m = min_jerk(t / duration_s);
-        let position_m = p0 + (p1 - p0) * m + Vec3::new(0.0, 0.03, 0.05) * (2.0 * PI * m).sin();
-        let q = Quat::from_axis_angle(&axis, turn_deg.to_radians() * m)
-            * Quat::from_axis_angle(&Vec3::x_axis(), 0.35 * (PI * m).sin());
-        let orientation = if flips && k % 7 == 3 {
-            Quat::new_unchecked(-q.into_inner())
-        } else {
-            q
-        };
-        times.push(t);
-        poses.push(Pose {
-            position_m,
-            orientation,
-        });
-    }
-    PoseTrajectory::new(times, poses).expect("synthetic demo is valid")
-}
 
 fn random_weights(n: usize, scale: f64, seed: &[f64]) -> Vec<[f64; 6]> {
     (0..n)

@@ -1,5 +1,6 @@
 //! Argument parsing and the subcommands of the `contex` binary.
 
+mod bench;
 mod demo;
 mod dmp;
 mod explore;
@@ -56,6 +57,8 @@ enum Command {
     /// Demonstrations from MCAP: import a pose stream as a DMP, replay it in a world.
     #[command(subcommand)]
     Demo(demo::DemoCommand),
+    /// How fast this build runs here: controller steps, CDMP fit, discovery, Q(λ).
+    Bench(bench::BenchArgs),
 }
 
 /// Run one parsed command line.
@@ -72,5 +75,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Results(a) => results::run(a),
         Command::Skill(c) => skill::run(c),
         Command::Demo(c) => demo::run(c),
+        Command::Bench(a) => bench::run(a),
     }
 }

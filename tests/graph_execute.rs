@@ -200,3 +200,197 @@ fn a_press_against_the_locked_door_leads_to_the_state_blocked_at_the_start() {
     );
     assert_eq!(steps, 4);
 }
+
+/// The gearbox graph discovered with the world's settings (as `contex run gearbox` does).
+fn gearbox_graph(seed: u64) -> (WorldDef, TaskGraph, contex::graph::Discovery) {
+    let (world, _) = resolve_world("gearbox").unwrap();
+    let d = Discoverer::new(DiscoveryConfig::for_world(&world))
+        .unwrap()
+        .run(&mut Sim::new(&world, seed))
+        .unwrap();
+    let id = WorldId {
+        name: world.name.clone(),
+        hash: WorldHash::of_ron_text(""),
+    };
+    let g = d
+        .to_task_graph(id, &DmpConfig::with_basis(30), false)
+        .unwrap();
+    (world, g, d)
+}
+
+/// Whether `p` lies in the gearbox's lower lane, behind the push-down (z below −10 mm).
+fn in_lower_lane(p: &contex::math::Pose) -> bool {
+    p.position_m.z < -0.01
+}
+
+/// Regression (issue: shift-up never succeeded in the world): the edges from the 1/2 junction
+/// into gears 1 and 2 stalled at the lane mouth, because discovery placed the junction where
+/// its passes turned, at the mouth's inner corner, 0.5 mm outside the 8 mm lanes, and cut the
+/// edges there. With places centred in their crossings and edges moved onto the line between
+/// their nodes, every edge of the discovered gearbox graph, replayed through the controller
+/// after the fewest replayed edges from the start, ends at its head — for four discovery
+/// seeds and four sensor-noise seeds each.
+///
+/// Left out: the edges along the lower lane behind the push-down (both ends below z = −10 mm):
+/// replayed compliant across their path and without the −z probe (a frame probe found them),
+/// they are lifted back up the push-down by its return spring and stall there (see
+/// `gearbox_reverse_is_found` in `tests/graph_discover.rs`).
+#[test]
+fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
+    let gear_1 = contex::math::Vec3::new(-0.04, 0.05, 0.0);
+    let gear_2 = contex::math::Vec3::new(-0.04, -0.05, 0.0);
+    for discovery_seed in 0..4 {
+        let (world, graph, _) = gearbox_graph(discovery_seed);
+        let view = graph.to_learn();
+        let exec = ExecuteConfig::from_csf(
+            &csf_config_for_world(&world),
+            world.explore.node_tolerance_m,
+        );
+        let pose = |n| graph.node(n).unwrap().state.pose;
+        let near = |n, p: &contex::math::Vec3| (pose(n).position_m - p).norm() < 0.015;
+        let checked: Vec<usize> = (0..view.edges.edges().len())
+            .filter(|&j| {
+                let id = view.graph_edge(LearnEdgeId(j as u32)).unwrap();
+                let (a, b) = graph.endpoints(id).unwrap();
+                !(in_lower_lane(&pose(a)) && in_lower_lane(&pose(b)))
+            })
+            .collect();
+        // The edges that broke: from the 1/2 junction into gear 1 and into gear 2.
+        for gear in [&gear_1, &gear_2] {
+            assert!(
+                checked.iter().any(|&j| {
+                    let id = view.graph_edge(LearnEdgeId(j as u32)).unwrap();
+                    let (a, b) = graph.endpoints(id).unwrap();
+                    near(b, gear) && (pose(a).position_m.x + 0.04).abs() < 0.015
+                }),
+                "discovery seed {discovery_seed}: no edge from the 1/2 junction into {gear:?}"
+            );
+        }
+        assert!(
+            graph.edge_count() - checked.len() <= 3,
+            "discovery seed {discovery_seed}: {} of {} edges in the lower lane",
+            graph.edge_count() - checked.len(),
+            graph.edge_count()
+        );
+        for seed in 11..15 {
+            let mut sim = Sim::new(&world, seed);
+            for &j in &checked {
+                sim.reset().unwrap();
+                let e = view.edges.edges()[j];
+                let path = bfs_path(&view.edges, view.start, e.from).unwrap().unwrap();
+                for &hop in &path.edges {
+                    let id = view.graph_edge(hop).unwrap();
+                    let run = execute_edge(&mut sim, &graph, id, &exec).unwrap();
+                    assert_eq!(
+                        run.outcome(),
+                        TransitionOutcome::Expected,
+                        "discovery seed {discovery_seed}, sim seed {seed}: hop {id} on the way \
+                         to edge {j}: {run:?}"
+                    );
+                }
+                let id = view.graph_edge(LearnEdgeId(j as u32)).unwrap();
+                let run = execute_edge(&mut sim, &graph, id, &exec).unwrap();
+                assert_eq!(
+                    run.reached,
+                    Some(run.expected),
+                    "discovery seed {discovery_seed}, sim seed {seed}: edge {id} ({:?}) ended \
+                     at {:?}: {run:?}",
+                    graph.endpoints(id),
+                    run.final_pose.position_m
+                );
+            }
+        }
+    }
+}
+
+#[test]
+#[ignore = "a diagnosis aid: replays every gearbox edge and prints where it ends"]
+fn diagnose_gearbox_edges() {
+    let seed = std::env::var("SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let (world, graph, d) = gearbox_graph(seed);
+    let show = |p: &contex::math::Pose| {
+        let v = p.position_m;
+        format!("[{:.4} {:.4} {:.4}]", v.x, v.y, v.z)
+    };
+    for (i, p) in d.places.iter().enumerate() {
+        eprintln!("place {i}: {}", show(&p.pose));
+    }
+    for (i, p) in d.passes.iter().enumerate() {
+        eprintln!(
+            "pass {i}: {} -> {} {} {} {:?} {} -> {} n {}",
+            p.from,
+            p.to,
+            p.direction,
+            p.probe,
+            p.reason,
+            show(&p.poses.first().unwrap().1),
+            show(&p.poses.last().unwrap().1),
+            p.poses.len()
+        );
+    }
+    for e in &d.edges {
+        eprintln!(
+            "edge {} -> {} pass {} {} {}: {} -> {}",
+            e.from,
+            e.to,
+            e.pass,
+            e.direction,
+            e.probe,
+            show(&e.path.first().unwrap().1),
+            show(&e.path.last().unwrap().1)
+        );
+    }
+    if let Some(k) = std::env::var("SHOW")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        let e = &d.edges[k];
+        for (t, p) in e.path.iter().step_by(4) {
+            eprintln!("  path t {t:.3} {}", show(p));
+        }
+        let id = graph.edges().nth(k).unwrap().0;
+        if let contex::graph::EdgePrimitive::Cdmp(dmp) = &graph.edge(id).unwrap().primitive {
+            let r = dmp.rollout(0.04, dmp.tau_secs()).unwrap();
+            for (t, p) in r.times_s.iter().zip(&r.poses) {
+                eprintln!("  dmp t {t:.3} {}", show(p));
+            }
+        }
+    }
+    let view = graph.to_learn();
+    let exec = ExecuteConfig::from_csf(
+        &csf_config_for_world(&world),
+        world.explore.node_tolerance_m,
+    );
+    let mut arrived = 0;
+    for sim_seed in [11, 12] {
+        let mut sim = Sim::new(&world, sim_seed);
+        for (j, _) in view.edges.edges().iter().enumerate() {
+            sim.reset().unwrap();
+            let e = view.edges.edges()[j];
+            let path = bfs_path(&view.edges, view.start, e.from).unwrap().unwrap();
+            let mut ok = true;
+            for &hop in &path.edges {
+                let id = view.graph_edge(hop).unwrap();
+                let run = execute_edge(&mut sim, &graph, id, &exec).unwrap();
+                ok &= run.outcome() == TransitionOutcome::Expected;
+            }
+            let id = view.graph_edge(LearnEdgeId(j as u32)).unwrap();
+            let run = execute_edge(&mut sim, &graph, id, &exec).unwrap();
+            let (a, b) = graph.endpoints(id).unwrap();
+            let good = run.reached == Some(run.expected);
+            arrived += good as usize;
+            eprintln!(
+                "sim {sim_seed} edge {id} {a:?}->{b:?} {} -> {}: way {ok} {:?} {:?} at {}",
+                show(&graph.node(a).unwrap().state.pose),
+                show(&graph.node(b).unwrap().state.pose),
+                run.outcome(),
+                run.end,
+                show(&run.final_pose)
+            );
+        }
+    }
+    eprintln!("arrived {arrived} of {}", 2 * graph.edge_count());
+}

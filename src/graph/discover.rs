@@ -96,6 +96,12 @@ pub struct DiscoveryConfig {
     /// before it counts as impossible; a route replay that misses its node is tried
     /// `max(3, 2 · attempts)` times. Default 1 (worlds without random hidden state).
     pub attempts: usize,
+    /// Move every place to the centre of the corridors that meet there once exploration is
+    /// over ([`Run::centre_places`]), so that a replayed edge sets off from inside a
+    /// crossing rather than from the corner where discovery turned. Default `true`; off for
+    /// a held joint chain ([`DiscoveryConfig::for_world`]), whose limits and springs are no
+    /// corridor walls.
+    pub centre_places: bool,
     /// The controller.
     pub csf: CsfConfig,
 }
@@ -116,6 +122,7 @@ impl Default for DiscoveryConfig {
             pairs: e.pairs,
             stop_at_target: e.stop_at_target,
             order: Order::default(),
+            centre_places: true,
             csf: CsfConfig::default(),
         }
     }
@@ -183,6 +190,10 @@ impl DiscoveryConfig {
             attempts: e.attempts,
             pairs: e.pairs.clone(),
             stop_at_target: e.stop_at_target,
+            centre_places: !matches!(
+                world.mechanism,
+                crate::world::schema::MechanismDef::Chain(_)
+            ),
             csf: csf_config_for_world(world),
             ..DiscoveryConfig::default()
         }
@@ -409,7 +420,9 @@ impl Discovery {
             }
         }
         for e in &self.edges {
-            let path = edge_trajectory(&e.path);
+            let tail = self.places[self.nodes[e.from].place].pose;
+            let head = self.places[self.nodes[e.to].place].pose;
+            let path = edge_trajectory(&e.path, &tail, &head, lever_m);
             let edge = TaskEdge::from_path(path, e.direction, e.probe, dmp, lever_m, keep_paths)
                 .map_err(|source| DiscoveryError::Fit {
                     from: e.from,
@@ -431,8 +444,15 @@ impl Discovery {
 }
 
 /// An edge path as a trajectory a DMP can be fitted to: at least three samples with strictly
-/// increasing times (a very short edge is interpolated between its ends).
-fn edge_trajectory(path: &[(f64, Pose)]) -> crate::dmp::PoseTrajectory {
+/// increasing times (a very short edge is interpolated between its ends), moved across onto
+/// the line between its nodes' poses `tail` and `head` and led in from `tail`
+/// ([`centre_path`], [`lead_in`]).
+fn edge_trajectory(
+    path: &[(f64, Pose)],
+    tail: &Pose,
+    head: &Pose,
+    lever_m: f64,
+) -> crate::dmp::PoseTrajectory {
     let mut times = Vec::with_capacity(path.len().max(3));
     let mut poses = Vec::with_capacity(path.len().max(3));
     for (t, p) in path {
@@ -453,10 +473,116 @@ fn edge_trajectory(path: &[(f64, Pose)]) -> crate::dmp::PoseTrajectory {
             })
             .collect();
     }
+    centre_path(&mut poses, tail, head);
+    lead_in(&mut times, &mut poses, tail, lever_m);
     crate::dmp::PoseTrajectory {
         times_s: times,
         poses,
     }
+}
+
+/// A gap between an edge's tail pose and its first sample below this is no gap, in m (lever
+/// metric).
+const LEAD_IN_MIN_M: f64 = 0.001;
+
+/// How far along a cut path its initial (final) direction is measured, in m: the chord from
+/// its first (last) sample to the first (last) one this far from it ([`centre_path`]).
+const PATH_DIRECTION_M: f64 = 0.005;
+
+/// The unit chord from `poses[0]` to the first of `poses` at least [`PATH_DIRECTION_M`]
+/// from it, if any.
+fn initial_direction<'a>(mut poses: impl Iterator<Item = &'a Pose>) -> Option<Vec3> {
+    let first = poses.next()?.position_m;
+    poses
+        .map(|p| p.position_m - first)
+        .find(|d| d.norm() >= PATH_DIRECTION_M)
+        .map(|d| d.normalize())
+}
+
+/// Move a cut path across its direction so that it runs between its nodes' poses: at its
+/// start by the part of `tail − first sample` across the path's initial direction, at its end
+/// by the part of `head − last sample` across its final direction, and in between by the
+/// blend of the two in proportion to the arc length.
+///
+/// A pass runs pressed against a wall by its probing wrench, and in a crossing it turns at
+/// the inner corner, while the nodes sit at the crossings' centres ([`Run::centre_places`]).
+/// Replayed as recorded (compliant across its path, without the probe), an edge that sets off
+/// from the centre towards that corner points its tangent at the wall beside the branch's
+/// mouth, and a centring spring beside it (the gearbox's 2 N) does the rest: the replay
+/// stalled at the mouth. Moved onto the line of the nodes, the path leaves the crossing along
+/// the branch and keeps its recorded shape. A path too short to show a direction is not
+/// moved at that end.
+fn centre_path(poses: &mut [Pose], tail: &Pose, head: &Pose) {
+    let (Some(first), Some(last)) = (poses.first().copied(), poses.last().copied()) else {
+        return;
+    };
+    let across = |gap: Vec3, u: Option<Vec3>| u.map_or(Vec3::zeros(), |u| gap - u * gap.dot(&u));
+    let start = across(
+        tail.position_m - first.position_m,
+        initial_direction(poses.iter()),
+    );
+    let end = across(
+        head.position_m - last.position_m,
+        initial_direction(poses.iter().rev()).map(|u| -u),
+    );
+    if start.norm() < LEAD_IN_MIN_M && end.norm() < LEAD_IN_MIN_M {
+        return;
+    }
+    let total_m: f64 = poses
+        .windows(2)
+        .map(|w| (w[1].position_m - w[0].position_m).norm())
+        .sum();
+    let mut s_m = 0.0;
+    let mut previous = first.position_m;
+    for p in poses.iter_mut() {
+        s_m += (p.position_m - previous).norm();
+        previous = p.position_m;
+        let f = if total_m > 0.0 { s_m / total_m } else { 0.0 };
+        p.position_m += start.lerp(&end, f);
+    }
+}
+
+/// Start a cut path at its tail node's pose: a straight lead-in from `tail` to the first
+/// sample ([`centre_path`] has put it abeam of the tail along the path), sampled at the
+/// path's own interval and travelled at its mean speed, put before it. A pass is cut at its
+/// sample nearest to the node, a few mm from it in a crossing.
+fn lead_in(times: &mut Vec<f64>, poses: &mut Vec<Pose>, tail: &Pose, lever_m: f64) {
+    let (Some(&first), Some(&t0)) = (poses.first(), times.first()) else {
+        return;
+    };
+    let gap_m = pose_distance(tail, &first, lever_m);
+    if gap_m < LEAD_IN_MIN_M || times.len() < 2 {
+        return;
+    }
+    let duration_s = times[times.len() - 1] - t0;
+    let length_m: f64 = poses
+        .windows(2)
+        .map(|w| pose_distance(&w[0], &w[1], lever_m))
+        .sum();
+    // A path that hardly moved (a recorded standstill) is led in at the CSF set-point's
+    // default speed.
+    let speed_m_per_s = if duration_s > 0.0 && length_m > LEAD_IN_MIN_M {
+        length_m / duration_s
+    } else {
+        0.05
+    };
+    let lead_s = gap_m / speed_m_per_s;
+    let interval_s = times[1] - t0;
+    let steps = (lead_s / interval_s).ceil().max(1.0) as usize;
+    let mut t = Vec::with_capacity(times.len() + steps);
+    let mut p = Vec::with_capacity(times.len() + steps);
+    for j in 0..steps {
+        let f = j as f64 / steps as f64;
+        t.push(lead_s * f);
+        p.push(Pose {
+            position_m: tail.position_m.lerp(&first.position_m, f),
+            orientation: tail.orientation.slerp(&first.orientation, f),
+        });
+    }
+    t.extend(times.iter().map(|x| x - t0 + lead_s));
+    p.append(poses);
+    *times = t;
+    *poses = p;
 }
 
 /// The signed world axis closest to a unit vector, if it is not zero.
@@ -503,6 +629,11 @@ const FOLLOW_MAX_ANGLE_RAD: f64 = 0.7;
 /// Contact force across a corridor above which a sample counts as pressed against its wall,
 /// in N (the probing force is 7 N).
 const CORRIDOR_MIN_CONTACT_N: f64 = 2.0;
+
+/// Least contact force across a corridor, as a share of the probing force, for a sample to
+/// count as pressed against one of its walls when a place is centred ([`Run::centre_places`]):
+/// half the probe, so that a centring spring's push (the gearbox's 2 N) alone is no wall.
+const CENTRE_MIN_CONTACT_SHARE: f64 = 0.5;
 
 /// Largest angle between a search direction and the way a pass has gone once it is half a
 /// node tolerance from where it started, for the pass to count as moving in that direction
@@ -779,6 +910,7 @@ impl Discoverer {
         run.record_started();
         run.explore(plant)?;
         run.cut_edges();
+        run.centre_places();
         run.record_cut();
         let mut d = run.finish();
         d.stats.wall_time_ms = wall.elapsed().as_secs_f64() * 1e3;
@@ -1661,6 +1793,80 @@ impl<'a> Run<'a> {
             if *d == back {
                 *st = PairStatus::Untried;
             }
+        }
+    }
+
+    /// Move every place but the start to the centre of the corridors that meet there, in each
+    /// position coordinate across which both walls were felt.
+    ///
+    /// A place is created where a pass stopped, turned or left an earlier path, and a pass
+    /// pressed against a wall by its probing wrench turns at the inner corner of a crossing:
+    /// the gearbox's 1/2 junction was placed 4 mm from the crossing, 0.5 mm outside the
+    /// 8 mm gear lanes, and a replayed edge that set off from there into a lane (compliant
+    /// across its path, no probe) met the neutral lane's wall beside the lane's mouth and
+    /// stalled. So, once exploration is over: of the recorded samples within the path
+    /// tolerance of the place that move across coordinate k (tangent within
+    /// [`CORRIDOR_MAX_ANGLE_RAD`] of a plane normal to k) and are pressed against a wall along
+    /// k (a contact force along ±k of at least [`CENTRE_MIN_CONTACT_SHARE`] of the probing
+    /// force; the force points away from the wall), the mean k of those on the low wall and
+    /// of those on the high wall are the corridor's two sides, and their midpoint is the
+    /// place's k. Where only one wall, or none, was felt along k (a dead end's end wall, a
+    /// floor the return spring lifts the robot from), k stays. A centre farther than the path
+    /// tolerance from the place is not taken.
+    ///
+    /// The passes were cut at the places as found ([`Run::cut_edges`]); the task graph's
+    /// edges start at their tail's centred pose ([`Discovery::to_task_graph`]).
+    fn centre_places(&mut self) {
+        let r = self.cfg.path_tolerance_m;
+        let min_force_n = CENTRE_MIN_CONTACT_SHARE * self.cfg.csf.probe.force_n;
+        if !self.cfg.centre_places || min_force_n <= 0.0 {
+            return;
+        }
+        let max_across = CORRIDOR_MAX_ANGLE_RAD.sin();
+        for i in 1..self.d.places.len() {
+            let p = self.d.places[i].pose.position_m;
+            let lo = self.index.key(&(p - Vec3::repeat(r)));
+            let hi = self.index.key(&(p + Vec3::repeat(r)));
+            // Per coordinate: (sum, count) on the low wall and on the high wall.
+            let mut sides = [[(0.0f64, 0usize); 2]; 3];
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        for (q, t, f, _) in self.index.cells.get(&[x, y, z]).into_iter().flatten() {
+                            let q = q.position_m;
+                            let norm = t.norm();
+                            if norm < 0.5 || (q - p).norm() >= r {
+                                continue;
+                            }
+                            for (k, side) in sides.iter_mut().enumerate() {
+                                if t[k].abs() > max_across * norm {
+                                    continue;
+                                }
+                                let wall = if f[k] >= min_force_n {
+                                    0
+                                } else if f[k] <= -min_force_n {
+                                    1
+                                } else {
+                                    continue;
+                                };
+                                side[wall].0 += q[k];
+                                side[wall].1 += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            let mut centre = p;
+            for (k, [(lo_sum, lo_n), (hi_sum, hi_n)]) in sides.into_iter().enumerate() {
+                if lo_n == 0 || hi_n == 0 {
+                    continue;
+                }
+                let c = 0.5 * (lo_sum / lo_n as f64 + hi_sum / hi_n as f64);
+                if (c - p[k]).abs() < r {
+                    centre[k] = c;
+                }
+            }
+            self.d.places[i].pose.position_m = centre;
         }
     }
 

@@ -33,6 +33,8 @@ use crate::spec::{Direction, Probe};
 use crate::world::Plant;
 
 mod record;
+#[cfg(test)]
+mod tests;
 
 /// Which exploration strategy to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -605,6 +607,55 @@ fn pose_distance(a: &Pose, b: &Pose, lever_m: f64) -> f64 {
     let dp = (a.position_m - b.position_m).norm();
     let da = a.orientation.angle_to(&b.orientation) * lever_m;
     (dp * dp + da * da).sqrt()
+}
+
+/// The centre of the corridors that meet at `p` ([`Run::centre_places`]): per coordinate k,
+/// the midpoint of the mean k of the `samples` (position, translational tangent, measured
+/// contact force in N) on the low wall and of those on the high wall, where both were felt
+/// and the midpoint is within `radius_m` of `p`; else `p`'s k. Samples count that lie within
+/// `radius_m` of `p`, move across k (tangent within [`CORRIDOR_MAX_ANGLE_RAD`] of the plane
+/// normal to k) and are pressed along ±k by at least `min_force_n` (the force points away
+/// from the wall: + on the low wall).
+fn centred_position(
+    p: &Vec3,
+    samples: impl Iterator<Item = (Vec3, Vec3, Vec3)>,
+    radius_m: f64,
+    min_force_n: f64,
+) -> Vec3 {
+    let max_across = CORRIDOR_MAX_ANGLE_RAD.sin();
+    // Per coordinate: (sum, count) on the low wall and on the high wall.
+    let mut sides = [[(0.0f64, 0usize); 2]; 3];
+    for (q, t, f) in samples {
+        let norm = t.norm();
+        if norm < 0.5 || (q - p).norm() >= radius_m {
+            continue;
+        }
+        for (k, side) in sides.iter_mut().enumerate() {
+            if t[k].abs() > max_across * norm {
+                continue;
+            }
+            let wall = if f[k] >= min_force_n {
+                0
+            } else if f[k] <= -min_force_n {
+                1
+            } else {
+                continue;
+            };
+            side[wall].0 += q[k];
+            side[wall].1 += 1;
+        }
+    }
+    let mut centre = *p;
+    for (k, [(lo_sum, lo_n), (hi_sum, hi_n)]) in sides.into_iter().enumerate() {
+        if lo_n == 0 || hi_n == 0 {
+            continue;
+        }
+        let c = 0.5 * (lo_sum / lo_n as f64 + hi_sum / hi_n as f64);
+        if (c - p[k]).abs() < radius_m {
+            centre[k] = c;
+        }
+    }
+    centre
 }
 
 /// Arrival at a place: within `radius_m`, at the closest approach — the first sample that has
@@ -1822,51 +1873,18 @@ impl<'a> Run<'a> {
         if !self.cfg.centre_places || min_force_n <= 0.0 {
             return;
         }
-        let max_across = CORRIDOR_MAX_ANGLE_RAD.sin();
         for i in 1..self.d.places.len() {
             let p = self.d.places[i].pose.position_m;
             let lo = self.index.key(&(p - Vec3::repeat(r)));
             let hi = self.index.key(&(p + Vec3::repeat(r)));
-            // Per coordinate: (sum, count) on the low wall and on the high wall.
-            let mut sides = [[(0.0f64, 0usize); 2]; 3];
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        for (q, t, f, _) in self.index.cells.get(&[x, y, z]).into_iter().flatten() {
-                            let q = q.position_m;
-                            let norm = t.norm();
-                            if norm < 0.5 || (q - p).norm() >= r {
-                                continue;
-                            }
-                            for (k, side) in sides.iter_mut().enumerate() {
-                                if t[k].abs() > max_across * norm {
-                                    continue;
-                                }
-                                let wall = if f[k] >= min_force_n {
-                                    0
-                                } else if f[k] <= -min_force_n {
-                                    1
-                                } else {
-                                    continue;
-                                };
-                                side[wall].0 += q[k];
-                                side[wall].1 += 1;
-                            }
-                        }
-                    }
-                }
-            }
-            let mut centre = p;
-            for (k, [(lo_sum, lo_n), (hi_sum, hi_n)]) in sides.into_iter().enumerate() {
-                if lo_n == 0 || hi_n == 0 {
-                    continue;
-                }
-                let c = 0.5 * (lo_sum / lo_n as f64 + hi_sum / hi_n as f64);
-                if (c - p[k]).abs() < r {
-                    centre[k] = c;
-                }
-            }
-            self.d.places[i].pose.position_m = centre;
+            let cells = (lo[0]..=hi[0]).flat_map(|x| {
+                (lo[1]..=hi[1]).flat_map(move |y| (lo[2]..=hi[2]).map(move |z| [x, y, z]))
+            });
+            let samples = cells
+                .filter_map(|k| self.index.cells.get(&k))
+                .flatten()
+                .map(|(q, t, f, _)| (q.position_m, *t, *f));
+            self.d.places[i].pose.position_m = centred_position(&p, samples, r, min_force_n);
         }
     }
 

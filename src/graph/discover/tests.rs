@@ -1,0 +1,182 @@
+//! Unit tests of the edge geometry: places centred between the walls felt across them, cut
+//! paths moved onto the line between their nodes and led in from the tail, against
+//! hand-checked values.
+
+use super::{centre_path, centred_position, lead_in};
+use crate::math::{Pose, Vec3};
+
+fn at(x: f64, y: f64, z: f64) -> Pose {
+    Pose {
+        position_m: Vec3::new(x, y, z),
+        ..Pose::IDENTITY
+    }
+}
+
+/// The gearbox's 1/2 crossing: the gear lane along y (x ∈ [−0.044, −0.036]) meets the
+/// neutral lane along x (y ∈ [−0.004, 0.004]). Samples moving along y pressed on the lane's
+/// walls (0.5 mm into them) and samples moving along x pressed on the neutral lane's walls
+/// put the place at the crossing's centre, (−0.040, 0); z, where no wall was felt, stays.
+#[test]
+fn a_place_is_centred_between_the_walls_felt_across_it() {
+    let place = Vec3::new(-0.0356, 0.0013, 0.0002);
+    let along_y = Vec3::y();
+    let along_x = Vec3::x();
+    let samples = vec![
+        // Gear lane, high wall (x = −0.036): the wall pushes towards −x (with the 2 N
+        // centring spring towards +x).
+        (
+            Vec3::new(-0.0355, 0.006, 0.0),
+            along_y,
+            Vec3::new(-7.0, 0.0, 0.0),
+        ),
+        (
+            Vec3::new(-0.0355, -0.006, 0.0),
+            -along_y,
+            Vec3::new(-7.0, 0.0, 0.0),
+        ),
+        // Gear lane, low wall (x = −0.044): pushes towards +x.
+        (
+            Vec3::new(-0.0445, 0.004, 0.0),
+            along_y,
+            Vec3::new(9.0, 0.0, 0.0),
+        ),
+        // Neutral lane, both walls (y = ±0.004).
+        (
+            Vec3::new(-0.030, 0.0045, 0.0),
+            -along_x,
+            Vec3::new(2.0, -7.0, 0.0),
+        ),
+        (
+            Vec3::new(-0.030, -0.0045, 0.0),
+            -along_x,
+            Vec3::new(2.0, 7.0, 0.0),
+        ),
+        // Free in the crossing: only the centring spring's 2 N, below half the 7 N probe.
+        (
+            Vec3::new(-0.039, 0.0, 0.0),
+            along_y,
+            Vec3::new(2.0, 0.0, 0.0),
+        ),
+        // Too far away (beyond the 12 mm radius): another lane's wall.
+        (
+            Vec3::new(-0.0555, 0.0, 0.0),
+            along_y,
+            Vec3::new(7.0, 0.0, 0.0),
+        ),
+        // Head-on into a wall along x (its tangent along x): no side wall of x.
+        (
+            Vec3::new(-0.0447, 0.0, 0.0),
+            -along_x,
+            Vec3::new(7.0, 0.0, 0.0),
+        ),
+    ];
+    let c = centred_position(&place, samples.into_iter(), 0.012, 3.5);
+    // x: mean of the high wall −0.0355 and the low wall −0.0445.
+    assert!((c.x - (-0.040)).abs() < 1e-12, "{c:?}");
+    assert!(c.y.abs() < 1e-12, "{c:?}");
+    assert_eq!(c.z, place.z);
+}
+
+/// One wall only (a dead end's end wall, a floor), or a midpoint farther than the radius:
+/// the coordinate stays.
+#[test]
+fn a_place_with_one_wall_felt_stays() {
+    let place = Vec3::new(0.0, 0.0, 0.0);
+    let one_wall = vec![(
+        Vec3::new(0.002, 0.005, 0.0),
+        Vec3::y(),
+        Vec3::new(-7.0, 0.0, 0.0),
+    )];
+    assert_eq!(
+        centred_position(&place, one_wall.into_iter(), 0.012, 3.5),
+        place
+    );
+    let far = vec![
+        (
+            Vec3::new(0.011, 0.0, 0.0),
+            Vec3::y(),
+            Vec3::new(-7.0, 0.0, 0.0),
+        ),
+        (
+            Vec3::new(0.010, 0.0, 0.0),
+            Vec3::y(),
+            Vec3::new(7.0, 0.0, 0.0),
+        ),
+    ];
+    // Midpoint 0.0105 < 0.012: taken; within 10.5 mm only the low wall is felt.
+    assert!(
+        (centred_position(&place, far.clone().into_iter(), 0.012, 3.5).x - 0.0105).abs() < 1e-12
+    );
+    assert_eq!(
+        centred_position(&place, far.into_iter(), 0.0105, 3.5),
+        place
+    );
+}
+
+/// A lane pressed against its wall 4.5 mm beside the line of its nodes: every sample moves
+/// 4.5 mm across, none along.
+#[test]
+fn a_cut_path_is_moved_onto_the_line_of_its_nodes() {
+    let mut poses: Vec<Pose> = (0..=100)
+        .map(|k| at(-0.0355, 0.0047 + 0.0005 * k as f64, 0.0))
+        .collect();
+    let tail = at(-0.040, 0.0, 0.0);
+    let head = at(-0.040, 0.0547, 0.0);
+    centre_path(&mut poses, &tail, &head);
+    for (k, p) in poses.iter().enumerate() {
+        assert!((p.position_m.x - (-0.040)).abs() < 1e-12, "{k}: {p:?}");
+        assert!((p.position_m.y - (0.0047 + 0.0005 * k as f64)).abs() < 1e-12);
+    }
+}
+
+/// Different offsets at the two ends blend along the arc length: 4 mm across at the start,
+/// none at the end, 2 mm half-way.
+#[test]
+fn a_cut_path_blends_its_end_offsets_along_its_length() {
+    let mut poses: Vec<Pose> = (0..=10).map(|k| at(0.0, 0.001 * k as f64, 0.0)).collect();
+    let tail = at(-0.004, 0.0, 0.0);
+    let head = at(0.0, 0.012, 0.0); // 2 mm beyond the last sample, along the path: no offset
+    centre_path(&mut poses, &tail, &head);
+    assert!((poses[0].position_m.x - (-0.004)).abs() < 1e-12);
+    assert!((poses[5].position_m.x - (-0.002)).abs() < 1e-12);
+    assert!(poses[10].position_m.x.abs() < 1e-12);
+    assert!((poses[10].position_m.y - 0.010).abs() < 1e-12);
+}
+
+/// A path 4.7 mm from its tail, recorded at 0.05 m/s in 10 ms samples: the lead-in takes
+/// 4.7 mm / 0.05 m/s = 94 ms, in ⌈94 / 10⌉ = 10 samples 9.4 ms apart, and the recorded
+/// samples follow, 94 ms later.
+#[test]
+fn a_cut_path_is_led_in_from_its_tail() {
+    let mut times: Vec<f64> = (0..=100).map(|k| 0.5 + 0.01 * k as f64).collect();
+    let mut poses: Vec<Pose> = (0..=100)
+        .map(|k| at(0.0, 0.0047 + 0.0005 * k as f64, 0.0))
+        .collect();
+    let tail = at(0.0, 0.0, 0.0);
+    lead_in(&mut times, &mut poses, &tail, 0.05);
+    assert_eq!(times.len(), 111);
+    assert_eq!(poses.len(), 111);
+    assert_eq!(times[0], 0.0);
+    assert_eq!(poses[0], tail);
+    assert!((times[1] - 0.0094).abs() < 1e-12);
+    assert!((poses[1].position_m.y - 0.00047).abs() < 1e-12);
+    assert!((times[10] - 0.094).abs() < 1e-12);
+    assert!((poses[10].position_m.y - 0.0047).abs() < 1e-12);
+    assert!((times[110] - (0.094 + 1.0)).abs() < 1e-12);
+    // Strictly increasing, as the DMP fit needs.
+    assert!(times.windows(2).all(|w| w[1] > w[0]));
+}
+
+/// A path that starts at its tail (within 1 mm) is left as it is.
+#[test]
+fn a_path_that_starts_at_its_tail_has_no_lead_in() {
+    let mut times = vec![0.0, 0.01, 0.02];
+    let mut poses = vec![
+        at(0.0005, 0.0, 0.0),
+        at(0.0, 0.001, 0.0),
+        at(0.0, 0.002, 0.0),
+    ];
+    let before = (times.clone(), poses.clone());
+    lead_in(&mut times, &mut poses, &at(0.0, 0.0, 0.0), 0.05);
+    assert_eq!((times, poses), before);
+}

@@ -368,7 +368,8 @@ pub struct Discovery {
     pub nodes: Vec<DiscoveredNode>,
     /// Recorded passes.
     pub passes: Vec<Pass>,
-    /// Edges cut from the passes; one per (from, to) pair, the first found.
+    /// Edges cut from the passes; one per (from, to) pair, the first found. Cut at the
+    /// places as found; `places` holds them centred afterwards ([`DiscoveryConfig::centre_places`]).
     pub edges: Vec<DiscoveredEdge>,
     /// Statistics.
     pub stats: DiscoveryStats,
@@ -378,7 +379,9 @@ impl Discovery {
     /// The discovered graph as a [`TaskGraph`](super::TaskGraph): one node per state (with
     /// its κ previous place poses, Eq. 10, and its search table), one edge per node pair with
     /// its path fitted as a CDMP (Eq. 11), targets where the goal signal was on, and the
-    /// discovery statistics.
+    /// discovery statistics. An edge's fitted path is its cut path moved across onto the line
+    /// between its nodes' poses and led in from its tail's pose (`centre_path`, `lead_in`);
+    /// [`DiscoveredEdge::path`] keeps the path as recorded.
     pub fn to_task_graph(
         &self,
         world: super::WorldId,

@@ -203,8 +203,21 @@ fn a_press_against_the_locked_door_leads_to_the_state_blocked_at_the_start() {
 
 /// The gearbox graph discovered with the world's settings (as `contex run gearbox` does).
 fn gearbox_graph(seed: u64) -> (WorldDef, TaskGraph, contex::graph::Discovery) {
-    let (world, _) = resolve_world("gearbox").unwrap();
-    let d = Discoverer::new(DiscoveryConfig::for_world(&world))
+    world_graph("gearbox", seed, true)
+}
+
+/// A built-in world's graph discovered with the world's settings, places centred or not.
+fn world_graph(
+    name: &str,
+    seed: u64,
+    centre_places: bool,
+) -> (WorldDef, TaskGraph, contex::graph::Discovery) {
+    let (world, _) = resolve_world(name).unwrap();
+    let cfg = DiscoveryConfig {
+        centre_places,
+        ..DiscoveryConfig::for_world(&world)
+    };
+    let d = Discoverer::new(cfg)
         .unwrap()
         .run(&mut Sim::new(&world, seed))
         .unwrap();
@@ -304,13 +317,17 @@ fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
 }
 
 #[test]
-#[ignore = "a diagnosis aid: replays every gearbox edge and prints where it ends"]
-fn diagnose_gearbox_edges() {
+#[ignore = "a diagnosis aid: replays every edge of a world's graph and prints where it ends"]
+fn diagnose_world_edges() {
+    // WORLD (default gearbox), SEED (discovery, default 0), CENTRE=0 to keep the places
+    // where discovery found them.
     let seed = std::env::var("SEED")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0);
-    let (world, graph, d) = gearbox_graph(seed);
+    let name = std::env::var("WORLD").unwrap_or_else(|_| "gearbox".into());
+    let centre = std::env::var("CENTRE").map_or(true, |v| v != "0");
+    let (world, graph, d) = world_graph(&name, seed, centre);
     let show = |p: &contex::math::Pose| {
         let v = p.position_m;
         format!("[{:.4} {:.4} {:.4}]", v.x, v.y, v.z)

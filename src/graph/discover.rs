@@ -278,6 +278,10 @@ pub struct Place {
     pub pose: Pose,
     /// `true` if the goal signal was on there.
     pub goal: bool,
+    /// Per position coordinate (x, y, z), whether the place was moved to the centre between
+    /// two walls felt across it ([`DiscoveryConfig::centre_places`]).
+    #[serde(default)]
+    pub centred: [bool; 3],
 }
 
 /// A discovered state: a place and the κ places before it.
@@ -373,6 +377,11 @@ pub struct Discovery {
     pub edges: Vec<DiscoveredEdge>,
     /// Statistics.
     pub stats: DiscoveryStats,
+    /// Whether the places were centred once exploration was over
+    /// ([`DiscoveryConfig::centre_places`]); only then does [`Discovery::to_task_graph`] move
+    /// the edges' paths onto the line between their nodes.
+    #[serde(default)]
+    pub places_centred: bool,
 }
 
 impl Discovery {
@@ -425,9 +434,9 @@ impl Discovery {
             }
         }
         for e in &self.edges {
-            let tail = self.places[self.nodes[e.from].place].pose;
-            let head = self.places[self.nodes[e.to].place].pose;
-            let path = edge_trajectory(&e.path, &tail, &head, lever_m);
+            let tail = &self.places[self.nodes[e.from].place];
+            let head = &self.places[self.nodes[e.to].place];
+            let path = edge_trajectory(&e.path, (tail, head), self.places_centred, lever_m);
             let edge = TaskEdge::from_path(path, e.direction, e.probe, dmp, lever_m, keep_paths)
                 .map_err(|source| DiscoveryError::Fit {
                     from: e.from,
@@ -449,13 +458,13 @@ impl Discovery {
 }
 
 /// An edge path as a trajectory a DMP can be fitted to: at least three samples with strictly
-/// increasing times (a very short edge is interpolated between its ends), moved across onto
-/// the line between its nodes' poses `tail` and `head` and led in from `tail`
-/// ([`centre_path`], [`lead_in`]).
+/// increasing times (a very short edge is interpolated between its ends); if `centred`
+/// (the places were centred), moved across onto the line between its nodes' poses `tail`
+/// and `head` and led in from `tail` ([`centre_path`], [`lead_in`]).
 fn edge_trajectory(
     path: &[(f64, Pose)],
-    tail: &Pose,
-    head: &Pose,
+    (tail, head): (&Place, &Place),
+    centred: bool,
     lever_m: f64,
 ) -> crate::dmp::PoseTrajectory {
     let mut times = Vec::with_capacity(path.len().max(3));
@@ -478,8 +487,14 @@ fn edge_trajectory(
             })
             .collect();
     }
-    centre_path(&mut poses, tail, head);
-    lead_in(&mut times, &mut poses, tail, lever_m);
+    if centred {
+        centre_path(
+            &mut poses,
+            (&tail.pose, tail.centred),
+            (&head.pose, head.centred),
+        );
+        lead_in(&mut times, &mut poses, &tail.pose, lever_m);
+    }
     crate::dmp::PoseTrajectory {
         times_s: times,
         poses,
@@ -506,7 +521,8 @@ fn initial_direction<'a>(mut poses: impl Iterator<Item = &'a Pose>) -> Option<Ve
 
 /// Move a cut path across its direction so that it runs between its nodes' poses: at its
 /// start by the part of `tail − first sample` across the path's initial direction, at its end
-/// by the part of `head − last sample` across its final direction, and in between by the
+/// by the part of `head − last sample` across its final direction, each only in the
+/// coordinates in which that node was centred ([`Place::centred`]), and in between by the
 /// blend of the two in proportion to the arc length.
 ///
 /// A pass runs pressed against a wall by its probing wrench, and in a crossing it turns at
@@ -517,18 +533,34 @@ fn initial_direction<'a>(mut poses: impl Iterator<Item = &'a Pose>) -> Option<Ve
 /// stalled at the mouth. Moved onto the line of the nodes, the path leaves the crossing along
 /// the branch and keeps its recorded shape. A path too short to show a direction is not
 /// moved at that end.
-fn centre_path(poses: &mut [Pose], tail: &Pose, head: &Pose) {
+fn centre_path(
+    poses: &mut [Pose],
+    (tail, tail_centred): (&Pose, [bool; 3]),
+    (head, head_centred): (&Pose, [bool; 3]),
+) {
     let (Some(first), Some(last)) = (poses.first().copied(), poses.last().copied()) else {
         return;
     };
-    let across = |gap: Vec3, u: Option<Vec3>| u.map_or(Vec3::zeros(), |u| gap - u * gap.dot(&u));
+    // Only along the coordinates in which the node was centred: elsewhere its pose is where
+    // a pass found it (a corner's stall point in a branch's mouth), no better than the path.
+    let across = |gap: Vec3, u: Option<Vec3>, centred: [bool; 3]| {
+        let mut v = u.map_or(Vec3::zeros(), |u| gap - u * gap.dot(&u));
+        for (k, c) in centred.iter().enumerate() {
+            if !c {
+                v[k] = 0.0;
+            }
+        }
+        v
+    };
     let start = across(
         tail.position_m - first.position_m,
         initial_direction(poses.iter()),
+        tail_centred,
     );
     let end = across(
         head.position_m - last.position_m,
         initial_direction(poses.iter().rev()).map(|u| -u),
+        head_centred,
     );
     if start.norm() < LEAD_IN_MIN_M && end.norm() < LEAD_IN_MIN_M {
         return;
@@ -624,7 +656,7 @@ fn centred_position(
     samples: impl Iterator<Item = (Vec3, Vec3, Vec3)>,
     radius_m: f64,
     min_force_n: f64,
-) -> Vec3 {
+) -> (Vec3, [bool; 3]) {
     let max_across = CORRIDOR_MAX_ANGLE_RAD.sin();
     // Per coordinate: (sum, count) on the low wall and on the high wall.
     let mut sides = [[(0.0f64, 0usize); 2]; 3];
@@ -649,6 +681,7 @@ fn centred_position(
         }
     }
     let mut centre = *p;
+    let mut centred = [false; 3];
     for (k, [(lo_sum, lo_n), (hi_sum, hi_n)]) in sides.into_iter().enumerate() {
         if lo_n == 0 || hi_n == 0 {
             continue;
@@ -656,9 +689,10 @@ fn centred_position(
         let c = 0.5 * (lo_sum / lo_n as f64 + hi_sum / hi_n as f64);
         if (c - p[k]).abs() < radius_m {
             centre[k] = c;
+            centred[k] = true;
         }
     }
-    centre
+    (centre, centred)
 }
 
 /// Arrival at a place: within `radius_m`, at the closest approach — the first sample that has
@@ -1045,6 +1079,7 @@ impl<'a> Run<'a> {
             places: vec![Place {
                 pose: m.pose,
                 goal: m.goal_reached,
+                centred: [false; 3],
             }],
             nodes: vec![DiscoveredNode {
                 place: 0,
@@ -1056,6 +1091,7 @@ impl<'a> Run<'a> {
             passes: Vec::new(),
             edges: Vec::new(),
             stats: DiscoveryStats::default(),
+            places_centred: false,
         };
         Ok(Run {
             cfg,
@@ -1099,7 +1135,11 @@ impl<'a> Run<'a> {
             self.d.places[i].goal |= goal;
             return i;
         }
-        self.d.places.push(Place { pose: *pose, goal });
+        self.d.places.push(Place {
+            pose: *pose,
+            goal,
+            centred: [false; 3],
+        });
         self.d.places.len() - 1
     }
 
@@ -1876,6 +1916,7 @@ impl<'a> Run<'a> {
         if !self.cfg.centre_places || min_force_n <= 0.0 {
             return;
         }
+        self.d.places_centred = true;
         for i in 1..self.d.places.len() {
             let p = self.d.places[i].pose.position_m;
             let lo = self.index.key(&(p - Vec3::repeat(r)));
@@ -1887,7 +1928,9 @@ impl<'a> Run<'a> {
                 .filter_map(|k| self.index.cells.get(&k))
                 .flatten()
                 .map(|(q, t, f, _)| (q.position_m, *t, *f));
-            self.d.places[i].pose.position_m = centred_position(&p, samples, r, min_force_n);
+            let (centre, centred) = centred_position(&p, samples, r, min_force_n);
+            self.d.places[i].pose.position_m = centre;
+            self.d.places[i].centred = centred;
         }
     }
 

@@ -108,6 +108,7 @@ impl Run<'_> {
             passes: Vec::new(),
             edges: Vec::new(),
             stats: self.d.stats.clone(),
+            places_centred: false,
         };
         for (i, p) in self.d.passes.iter().enumerate() {
             if p.from == p.to

@@ -70,7 +70,8 @@ fn a_place_is_centred_between_the_walls_felt_across_it() {
             Vec3::new(7.0, 0.0, 0.0),
         ),
     ];
-    let c = centred_position(&place, samples.into_iter(), 0.012, 3.5);
+    let (c, centred) = centred_position(&place, samples.into_iter(), 0.012, 3.5);
+    assert_eq!(centred, [true, true, false]);
     // x: mean of the high wall −0.0355 and the low wall −0.0445.
     assert!((c.x - (-0.040)).abs() < 1e-12, "{c:?}");
     assert!(c.y.abs() < 1e-12, "{c:?}");
@@ -89,7 +90,7 @@ fn a_place_with_one_wall_felt_stays() {
     )];
     assert_eq!(
         centred_position(&place, one_wall.into_iter(), 0.012, 3.5),
-        place
+        (place, [false; 3])
     );
     let far = vec![
         (
@@ -105,11 +106,16 @@ fn a_place_with_one_wall_felt_stays() {
     ];
     // Midpoint 0.0105 < 0.012: taken; within 10.5 mm only the low wall is felt.
     assert!(
-        (centred_position(&place, far.clone().into_iter(), 0.012, 3.5).x - 0.0105).abs() < 1e-12
+        (centred_position(&place, far.clone().into_iter(), 0.012, 3.5)
+            .0
+            .x
+            - 0.0105)
+            .abs()
+            < 1e-12
     );
     assert_eq!(
         centred_position(&place, far.into_iter(), 0.0105, 3.5),
-        place
+        (place, [false; 3])
     );
 }
 
@@ -122,11 +128,30 @@ fn a_cut_path_is_moved_onto_the_line_of_its_nodes() {
         .collect();
     let tail = at(-0.040, 0.0, 0.0);
     let head = at(-0.040, 0.0547, 0.0);
-    centre_path(&mut poses, &tail, &head);
+    centre_path(&mut poses, (&tail, [true; 3]), (&head, [true; 3]));
     for (k, p) in poses.iter().enumerate() {
         assert!((p.position_m.x - (-0.040)).abs() < 1e-12, "{k}: {p:?}");
         assert!((p.position_m.y - (0.0047 + 0.0005 * k as f64)).abs() < 1e-12);
     }
+}
+
+/// A node not centred across the path (a corner's stall point in a branch's mouth) does not
+/// move it: only the centred head does, at the end.
+#[test]
+fn a_cut_path_moves_only_towards_centred_coordinates() {
+    let mut poses: Vec<Pose> = (0..=10)
+        .map(|k| at(-0.001 * k as f64, 0.0015, 0.0))
+        .collect();
+    let tail = at(0.0, 0.0034, 0.0);
+    let head = at(-0.010, 0.0, 0.0);
+    centre_path(
+        &mut poses,
+        (&tail, [true, false, false]),
+        (&head, [true, true, false]),
+    );
+    assert!((poses[0].position_m.y - 0.0015).abs() < 1e-12);
+    assert!((poses[5].position_m.y - 0.00075).abs() < 1e-12);
+    assert!(poses[10].position_m.y.abs() < 1e-12);
 }
 
 /// Different offsets at the two ends blend along the arc length: 4 mm across at the start,
@@ -136,7 +161,7 @@ fn a_cut_path_blends_its_end_offsets_along_its_length() {
     let mut poses: Vec<Pose> = (0..=10).map(|k| at(0.0, 0.001 * k as f64, 0.0)).collect();
     let tail = at(-0.004, 0.0, 0.0);
     let head = at(0.0, 0.012, 0.0); // 2 mm beyond the last sample, along the path: no offset
-    centre_path(&mut poses, &tail, &head);
+    centre_path(&mut poses, (&tail, [true; 3]), (&head, [true; 3]));
     assert!((poses[0].position_m.x - (-0.004)).abs() < 1e-12);
     assert!((poses[5].position_m.x - (-0.002)).abs() < 1e-12);
     assert!(poses[10].position_m.x.abs() < 1e-12);

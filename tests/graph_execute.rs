@@ -382,7 +382,11 @@ fn diagnose_world_edges() {
         world.explore.node_tolerance_m,
     );
     let mut arrived = 0;
-    for sim_seed in [11, 12] {
+    let sims: u64 = std::env::var("SIMS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2);
+    for sim_seed in 11..11 + sims {
         let mut sim = Sim::new(&world, sim_seed);
         for (j, _) in view.edges.edges().iter().enumerate() {
             sim.reset().unwrap();
@@ -409,5 +413,8 @@ fn diagnose_world_edges() {
             );
         }
     }
-    eprintln!("arrived {arrived} of {}", 2 * graph.edge_count());
+    eprintln!(
+        "arrived {arrived} of {}",
+        sims as usize * graph.edge_count()
+    );
 }

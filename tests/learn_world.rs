@@ -23,17 +23,22 @@ fn ok(out: &Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("JSON on stdout")
 }
 
+/// The locked maze's graph, explored once per test run (not reused from an earlier build,
+/// whose discovery may differ).
 fn locked_graph() -> PathBuf {
-    let path = scratch("maze-locked.ron");
-    if !path.exists() {
-        let out = contex(&["explore", "maze-locked", "-o", path.to_str().unwrap()]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    path
+    static GRAPH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    GRAPH
+        .get_or_init(|| {
+            let path = scratch("maze-locked.ron");
+            let out = contex(&["explore", "maze-locked", "-o", path.to_str().unwrap()]);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            path
+        })
+        .clone()
 }
 
 fn learn(graph: &Path, algo: &str, runs: u32, episodes: u32) -> serde_json::Value {

@@ -141,13 +141,23 @@ fn discovery_is_deterministic_in_the_seed() {
     assert_eq!(a, b);
 }
 
+/// Cases per maze property test: 12, or `PROPTEST_CASES` from the environment for a longer
+/// run (as proptest's own default configuration reads it).
+fn maze_cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12)
+}
+
 proptest! {
     // A fixed generator seed: the same mazes on every run (a run that passes or fails by the
-    // draw is no check). 12 cases: a maze of up to 8x8 takes about 0.5 s to discover, and the
-    // file also runs the 49-maze sweeps below, so 12 keeps the file well under a minute on
-    // two cores; the sweeps cover every size deterministically, the draw adds variety.
+    // draw is no check). 12 cases each: a maze of up to 8x8 takes about 0.5 s to discover,
+    // and the file also runs the 49-maze sweeps below, so 12 keeps the file well under a
+    // minute on two cores; the sweeps cover every size deterministically, the draw adds
+    // variety.
     #![proptest_config(ProptestConfig {
-        cases: 12,
+        cases: maze_cases(),
         rng_seed: proptest::test_runner::RngSeed::Fixed(0),
         ..ProptestConfig::default()
     })]
@@ -162,12 +172,11 @@ proptest! {
         }
     }
 
-    /// The same for mazes with loops.
+    /// The same for mazes with loops (half the standing interior walls removed).
     #[test]
     #[ignore = "open: 7x7 seed 291, the first case that fails, misses the edge between its \
-                truth nodes 16 and 17 in one direction (not yet diagnosed); 8x7 seeds 173 and \
-                178, which failed before crossings and sideways replays were handled, now \
-                pass; the suite runs mazes_with_loops_of_every_size_are_discovered (47 of 49)"]
+                truth nodes 16 and 17 in one direction; the suite runs \
+                mazes_with_loops_of_every_size_are_discovered (49 of 49)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -303,19 +312,16 @@ fn perfect_mazes_of_every_size_are_discovered() {
 }
 
 /// Mazes with loops (half the standing interior walls removed) of every size from 2x2 to
-/// 8x8, sensor noise on, 49 in all: at least 47 are discovered exactly. Measured: 47 of 49
-/// (38 before sideways starts, replay restarts, starts beside the place and crossings; 49 of
-/// 49 from seed 100, 39 before). Both failures find a corner as a junction: in 7x5 seed 26
-/// a pass went through the junction at (0.45, 0.25), whose place lies 8.6 mm off the
-/// corridor (a stall that crept along the far wall), outside the half node tolerance within
-/// which the cutting counts a pass as entering a place, so an edge from the corner at
-/// (0.35, 0.25) skips that node; 5x7 seed 38 misses the crossing at (0.35, 0.55) next to
-/// the corner at (0.35, 0.45). The bar is that measurement, so any regression fails.
+/// 8x8, sensor noise on, 49 in all: every one is discovered exactly (49 of 49 from seed 100
+/// too; 47 and 49 before a switch between followed passes was seen through a turn that
+/// followed none, 38 and 39 before sideways starts, replay restarts, starts beside the place
+/// and crossings). The two cases that failed last are regression tests of their own
+/// (`maze_with_loops_7x5_seed_26_is_discovered_exactly`, `…_5x7_seed_38_…`).
 #[test]
 fn mazes_with_loops_of_every_size_are_discovered() {
     let (ok, failures) = size_sweep(0, 49, 0.5);
     assert!(
-        ok >= 47,
+        ok == 49,
         "{ok}/49 exact; failures:\n{}",
         failures.join("\n")
     );
@@ -342,8 +348,45 @@ fn mazes_with_loops_that_were_missed_are_discovered_exactly() {
     }
 }
 
+/// A maze with loops of the size sweep (case 38) whose crossing at (0.35, 0.55) was missed:
+/// every pass turned there, and the first two turned at diagonally opposite corners of the
+/// crossing, 5.7 mm apart, too far to count as crossing each other's paths. A later pass
+/// along the corridor of one of them turned into the corridor of the other, but its tangent
+/// pointed into the crossing's far corner for six samples, more than 40° off every earlier
+/// pass there, so the switch between the passes it followed went through an empty set and
+/// was not seen: it ran on to the next node, and the corner at (0.35, 0.45) was joined to
+/// three nodes (a decision, truth says degree 1).
+#[test]
+fn maze_with_loops_5x7_seed_38_is_discovered_exactly() {
+    maze_with_loops_is_discovered_exactly(5, 7, 38);
+}
+
+/// A maze with loops of the size sweep (case 26) with a late junction at (0.45, 0.25): the
+/// first pass up its −y corridor that turned left across it switched from following the
+/// passes down that corridor to following one along −x, but with two samples that followed
+/// none between (as in 5x7 seed 38), so it was not stopped there. The junction was placed
+/// later by a pass whose tangent flipped 8.6 mm down the −y corridor, farther than the
+/// cutting's radius from a pass that had turned into +y at the crossing, so that pass's
+/// edge from the corner at (0.35, 0.25) skipped the junction.
+#[test]
+fn maze_with_loops_7x5_seed_26_is_discovered_exactly() {
+    maze_with_loops_is_discovered_exactly(7, 5, 26);
+}
+
+fn maze_with_loops_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
+    let world = generate_maze(&MazeSpec {
+        cols,
+        rows,
+        seed,
+        loops: 0.5,
+        ..MazeSpec::default()
+    })
+    .unwrap();
+    discover_and_compare(&world, seed).unwrap_or_else(|e| panic!("{e}"));
+}
+
 /// The passes of one sweep case, for diagnosis (`CASE=k`; `COLS`, `ROWS`, `LOOPS` override the
-/// case's size and loop fraction).
+/// case's size and loop fraction; `PASS=i` prints every fifth sample of pass i).
 #[test]
 #[ignore = "a diagnosis aid: prints the passes of one sweep case"]
 fn diagnose_sweep_case() {
@@ -414,6 +457,15 @@ fn diagnose_sweep_case() {
     }
     for e in &d.edges {
         eprintln!("edge {} -> {} (pass {})", e.from, e.to, e.pass);
+    }
+    if let Some(k) = std::env::var("PASS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        for (t, pose) in d.passes[k].poses.iter().step_by(5) {
+            let v = pose.position_m;
+            eprintln!("  pass {k} t {t:.2} [{:.4} {:.4}]", v.x, v.y);
+        }
     }
 }
 

@@ -1515,11 +1515,21 @@ impl<'a> Run<'a> {
             // A pass on earlier paths all along can still cross into another corridor: at a
             // crossing narrower than the path tolerance, the passes that turned there lie
             // within it of each other. It then stops following the earlier passes it followed
-            // (pass and sense) and follows others from one sample to the next: it has left
-            // the earlier paths at a junction and joined others there, a rejoin. Only for
-            // planar following (a pinned binormal, as in a maze): on the gearbox's lanes in
-            // 3-D the rule made a route replay miss its node (not yet understood).
-            std::mem::swap(&mut followed_before, &mut followed_now);
+            // (pass and sense) and follows only others: it has left the earlier paths at a
+            // junction and joined others there, a rejoin. Only for planar following (a pinned
+            // binormal, as in a maze): on the gearbox's lanes in 3-D the rule made a route
+            // replay miss its node (not yet understood).
+            //
+            // The passes followed before are the last ones followed: turning across a
+            // junction, the tangent can lie more than `FOLLOW_MAX_ANGLE_RAD` off every
+            // earlier pass there for a few samples (a pass pressed into a crossing's far
+            // corner), and the switch goes through an empty set.
+            if !followed_now.is_empty() {
+                std::mem::swap(&mut followed_before, &mut followed_now);
+            }
+            if !on_path {
+                followed_before.clear();
+            }
             run.index
                 .followed(&s.pose, &s.frame.t, path_tol, lever, &mut followed_now);
             let switched = planar

@@ -174,9 +174,6 @@ proptest! {
 
     /// The same for mazes with loops (half the standing interior walls removed).
     #[test]
-    #[ignore = "open: 7x7 seed 291, the first case that fails, misses the edge between its \
-                truth nodes 16 and 17 in one direction; the suite runs \
-                mazes_with_loops_of_every_size_are_discovered (49 of 49)"]
     fn random_mazes_with_loops_are_discovered_exactly(cols in 2usize..=8, rows in 2usize..=8, seed in 0u64..1000) {
         let world = generate_maze(&MazeSpec { cols, rows, seed, loops: 0.5, ..MazeSpec::default() }).unwrap();
         if let Err(e) = discover_and_compare(&world, seed) {
@@ -371,6 +368,21 @@ fn maze_with_loops_5x7_seed_38_is_discovered_exactly() {
 #[test]
 fn maze_with_loops_7x5_seed_26_is_discovered_exactly() {
     maze_with_loops_is_discovered_exactly(7, 5, 26);
+}
+
+/// The first case the property test over mazes with loops found: the crossing at
+/// (0.35, 0.25) was placed 3.9 mm above its +x corridor (a rejoin of a pass down its +y
+/// corridor with one that had turned there), where the opening's rim blocked +x from the
+/// place and from a groove's play to either side, before any pass had gone along that
+/// corridor. Two passes later arrived at the crossing along it from (0.45, 0.25), which
+/// re-opens +x from inside the corridor: the first ran on the corridor's far wall, more than
+/// a path tolerance from the place's line, so it gave no corridor start; the second did, but
+/// it ended already turning into the side opening its probe pushed it towards (its last
+/// tangent 35° off −x, its last 20 mm within 12°), and the edge (0.35, 0.25) → (0.45, 0.25)
+/// was missed.
+#[test]
+fn maze_with_loops_7x7_seed_291_is_discovered_exactly() {
+    maze_with_loops_is_discovered_exactly(7, 7, 291);
 }
 
 fn maze_with_loops_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {

@@ -530,6 +530,24 @@ fn leaves_along(moved: &Vec3, heading: &Vec3) -> bool {
     moved.dot(heading) >= START_MAX_ANGLE_RAD.cos() * moved.norm()
 }
 
+/// The way a pass arrived where it ended: the unit chord from its last sample at least
+/// `span_m` (a node tolerance) before its end, or from its first sample, to its end; `None`
+/// for a pass that did not move.
+///
+/// Not the last sample's tangent: a pass that stops at a junction's place is already in the
+/// crossing, where its probing wrench pushes it into a side opening, and its last tangent can
+/// lie 35° off the corridor it came along.
+fn arrival_heading(samples: &[PathSample], span_m: f64) -> Option<Vec3> {
+    let end = samples.last()?.pose.position_m;
+    let from = samples
+        .iter()
+        .rev()
+        .map(|s| s.pose.position_m)
+        .find(|p| (end - p).norm() >= span_m)
+        .or_else(|| samples.first().map(|s| s.pose.position_m))?;
+    (end - from).try_normalize(1e-9)
+}
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -1631,8 +1649,8 @@ impl<'a> Run<'a> {
         });
         self.pass_len.push(length);
         self.pass_start.push(start);
-        if let Some(last) = samples.last() {
-            self.reopen_reverse(to, &last.frame.t);
+        if let Some(heading) = arrival_heading(&samples, tol) {
+            self.reopen_reverse(to, &heading);
         }
         let at = plant.measurement().pose;
         self.here =
@@ -1641,7 +1659,7 @@ impl<'a> Run<'a> {
         Ok(PairStatus::Examined)
     }
 
-    /// A pass that arrived at `node` moving along `tangent` (within
+    /// A pass that arrived at `node` moving along `tangent` (its [`arrival_heading`], within
     /// [`CORRIDOR_MAX_ANGLE_RAD`] of a world axis) shows that the way back out is open: if the
     /// reverse direction was found impossible from the node (tried before any pass had come
     /// along that corridor, from a place beside its opening), its pairs are tried again, once,
@@ -1793,5 +1811,60 @@ impl<'a> Run<'a> {
             }
         }
         self.d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_at(x: f64, y: f64) -> PathSample {
+        let mut s = PathSample::default();
+        s.pose.position_m = Vec3::new(x, y, 0.0);
+        s
+    }
+
+    /// A pass along −x, 1 mm a sample, whose last step turns towards +y (43° off −x, as a
+    /// pass that stops at a crossing while its probe pushes it into the side opening): over
+    /// a 20 mm span its arrival is the chord from the last sample at least 20 mm back,
+    /// (0.369, 0.25), to (0.3485, 0.2514): (−0.0205, 0.0014) / 0.020548 =
+    /// (−0.99767, 0.06813), 3.9° off −x.
+    #[test]
+    fn arrival_heading_is_the_chord_over_the_span_not_the_last_step() {
+        let mut path: Vec<PathSample> = (0..=40)
+            .map(|k| sample_at(0.39 - 0.001 * k as f64, 0.25))
+            .collect();
+        path.push(sample_at(0.3485, 0.2514));
+        let h = arrival_heading(&path, 0.02).unwrap();
+        assert!(
+            (h.x + 0.99767).abs() < 1e-5 && (h.y - 0.06813).abs() < 1e-5,
+            "{h:?}"
+        );
+        let last = path[41].pose.position_m - path[40].pose.position_m;
+        assert!(
+            last.y / last.norm() > 0.68,
+            "the last step is 43° off −x: {last:?}"
+        );
+    }
+
+    /// A pass shorter than the span arrives along its whole chord; one that did not move has
+    /// no arrival heading.
+    #[test]
+    fn arrival_heading_of_short_and_still_passes() {
+        let path = [
+            sample_at(0.0, 0.0),
+            sample_at(0.0, 0.003),
+            sample_at(0.004, 0.003),
+        ];
+        let h = arrival_heading(&path, 0.02).unwrap();
+        assert!(
+            (h.x - 0.8).abs() < 1e-12 && (h.y - 0.6).abs() < 1e-12,
+            "{h:?}"
+        );
+        assert_eq!(
+            arrival_heading(&[sample_at(0.1, 0.1), sample_at(0.1, 0.1)], 0.02),
+            None
+        );
+        assert_eq!(arrival_heading(&[], 0.02), None);
     }
 }

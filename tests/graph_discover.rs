@@ -385,6 +385,16 @@ fn maze_with_loops_7x7_seed_291_is_discovered_exactly() {
     maze_with_loops_is_discovered_exactly(7, 7, 291);
 }
 
+/// A maze with loops (the size sweep from seed 200, case 37) whose first pass from the
+/// junction at (0.15, 0.25) followed the earlier pass that had gone round the loop
+/// (0.15, 0.25) → (0.25, 0.25) → (0.25, 0.35) → (0.15, 0.35) and closed it there: on that
+/// path all along, it never rejoined one and went round the loop until its 60 s time limit,
+/// which left a place in the middle of a corridor.
+#[test]
+fn maze_with_loops_4x7_seed_237_is_discovered_exactly() {
+    maze_with_loops_is_discovered_exactly(4, 7, 237);
+}
+
 fn maze_with_loops_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
     let world = generate_maze(&MazeSpec {
         cols,

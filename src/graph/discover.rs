@@ -1556,9 +1556,14 @@ impl<'a> Run<'a> {
                 && !followed_before.is_empty()
                 && !followed_now.is_empty()
                 && followed_now.iter().all(|f| !followed_before.contains(f));
+            // Back within half the path tolerance of its own path, the pass has gone round a
+            // loop, even if it has been on earlier paths all along (an earlier pass went round
+            // the same loop and this one follows it): without this it would follow that pass
+            // round the loop until its time limit. (Off earlier paths, `close` sees it too.)
+            let looped = own.near(&s.pose, 0.5 * path_tol, lever);
             let r = if let Some(first) = crossed {
                 ObserverStop::Rejoin(first)
-            } else if (close && !was_on_path) || switched {
+            } else if (close && !was_on_path) || switched || looped {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {

@@ -395,6 +395,17 @@ fn maze_with_loops_4x7_seed_237_is_discovered_exactly() {
     maze_with_loops_is_discovered_exactly(4, 7, 237);
 }
 
+/// A maze with loops that the property test found with 200 cases: the junction at
+/// (0.15, 0.15) was placed in the crossing's corner, 3 mm beside its −y corridor and 3.6 mm
+/// above its +x one; a route replay of the pass down −y from there crept 2 mm towards the +x
+/// opening and stalled, which was not taken for blocked at its start (only no motion or a
+/// sideways slide were), so it was not restarted inside the corridor, and after three
+/// attempts discovery gave up on reaching the dead end at (0.15, 0.05).
+#[test]
+fn maze_with_loops_4x4_seed_483_is_discovered_exactly() {
+    maze_with_loops_is_discovered_exactly(4, 4, 483);
+}
+
 fn maze_with_loops_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
     let world = generate_maze(&MazeSpec {
         cols,

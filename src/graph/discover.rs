@@ -1311,6 +1311,8 @@ impl<'a> Run<'a> {
                 // As an exploring pass (see `leaves_along`): a replay that slid sideways
                 // out of its start is as lost as one that was blocked there.
                 let mut heading_checked = !check_heading;
+                // Whether the replay got a node tolerance away from its start.
+                let mut went = false;
                 let (reason, stop, ..) = self.pass(plant, direction, probe, |_, s, _| {
                     if !heading_checked {
                         let moved = s.pose.position_m - start_pose.position_m;
@@ -1322,7 +1324,9 @@ impl<'a> Run<'a> {
                         }
                     }
                     let d = pose_distance(&s.pose, &target_pose, lever);
-                    left |= pose_distance(&s.pose, &start_pose, lever) > tol;
+                    let away = pose_distance(&s.pose, &start_pose, lever) > tol;
+                    left |= away;
+                    went |= away;
                     let ahead = ahead_along_tangent(s, &target_pose, lever);
                     if left && approach.arrived(d, ahead, tol) {
                         ObserverStop::Arrived
@@ -1333,11 +1337,16 @@ impl<'a> Run<'a> {
                 // Blocked at the start: the start lies beside the corridor's opening (by
                 // more than the groove's play; the exploring pass got in by the draw of the
                 // noise). The pass itself and any other that moved along the corridor show
-                // where it is, as they do for an exploring pass that found no motion.
+                // where it is, as they do for an exploring pass that found no motion. A
+                // replay that stalled before it got a node tolerance from its start was
+                // blocked there too (a start in a crossing's corner creeps a few mm towards
+                // the opening beside it and stalls), as an exploring pass that never got
+                // that far found no motion.
+                let blocked = reason == StopReason::NotPossible
+                    || stop == ObserverStop::Sideways
+                    || (!went && stop != ObserverStop::Arrived);
                 match restart.take() {
-                    Some(inside)
-                        if reason == StopReason::NotPossible || stop == ObserverStop::Sideways =>
-                    {
+                    Some(inside) if blocked => {
                         self.settle_to_start(plant, &from_pose, &inside, direction)?;
                     }
                     _ => break,

@@ -153,9 +153,9 @@ fn maze_cases() -> u32 {
 proptest! {
     // A fixed generator seed: the same mazes on every run (a run that passes or fails by the
     // draw is no check). 12 cases each: a maze of up to 8x8 takes about 0.5 s to discover,
-    // and the file also runs the 49-maze sweeps below, so 12 keeps the file well under a
-    // minute on two cores; the sweeps cover every size deterministically, the draw adds
-    // variety.
+    // and the file also runs the 49-maze sweeps below, so 12 keeps the file at about 75 s of
+    // CPU time (measured: 67 s on two cores that other work shared), about a minute; the
+    // sweeps cover every size deterministically, the draw adds variety.
     #![proptest_config(ProptestConfig {
         cases: maze_cases(),
         rng_seed: proptest::test_runner::RngSeed::Fixed(0),

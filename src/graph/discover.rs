@@ -749,6 +749,24 @@ fn leaves_along(moved: &Vec3, heading: &Vec3) -> bool {
     moved.dot(heading) >= START_MAX_ANGLE_RAD.cos() * moved.norm()
 }
 
+/// The way a pass arrived where it ended: the unit chord from its last sample at least
+/// `span_m` (a node tolerance) before its end, or from its first sample, to its end; `None`
+/// for a pass that did not move.
+///
+/// Not the last sample's tangent: a pass that stops at a junction's place is already in the
+/// crossing, where its probing wrench pushes it into a side opening, and its last tangent can
+/// lie 35° off the corridor it came along.
+fn arrival_heading(samples: &[PathSample], span_m: f64) -> Option<Vec3> {
+    let end = samples.last()?.pose.position_m;
+    let from = samples
+        .iter()
+        .rev()
+        .map(|s| s.pose.position_m)
+        .find(|p| (end - p).norm() >= span_m)
+        .or_else(|| samples.first().map(|s| s.pose.position_m))?;
+    (end - from).try_normalize(1e-9)
+}
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -1519,6 +1537,8 @@ impl<'a> Run<'a> {
                 // As an exploring pass (see `leaves_along`): a replay that slid sideways
                 // out of its start is as lost as one that was blocked there.
                 let mut heading_checked = !check_heading;
+                // Whether the replay got a node tolerance away from its start.
+                let mut went = false;
                 let (reason, stop, ..) = self.pass(plant, direction, probe, |_, s, _| {
                     if !heading_checked {
                         let moved = s.pose.position_m - start_pose.position_m;
@@ -1530,7 +1550,9 @@ impl<'a> Run<'a> {
                         }
                     }
                     let d = pose_distance(&s.pose, &target_pose, lever);
-                    left |= pose_distance(&s.pose, &start_pose, lever) > tol;
+                    let away = pose_distance(&s.pose, &start_pose, lever) > tol;
+                    left |= away;
+                    went |= away;
                     let ahead = ahead_along_tangent(s, &target_pose, lever);
                     if left && approach.arrived(d, ahead, tol) {
                         ObserverStop::Arrived
@@ -1541,11 +1563,16 @@ impl<'a> Run<'a> {
                 // Blocked at the start: the start lies beside the corridor's opening (by
                 // more than the groove's play; the exploring pass got in by the draw of the
                 // noise). The pass itself and any other that moved along the corridor show
-                // where it is, as they do for an exploring pass that found no motion.
+                // where it is, as they do for an exploring pass that found no motion. A
+                // replay that stalled before it got a node tolerance from its start was
+                // blocked there too (a start in a crossing's corner creeps a few mm towards
+                // the opening beside it and stalls), as an exploring pass that never got
+                // that far found no motion.
+                let blocked = reason == StopReason::NotPossible
+                    || stop == ObserverStop::Sideways
+                    || (!went && stop != ObserverStop::Arrived);
                 match restart.take() {
-                    Some(inside)
-                        if reason == StopReason::NotPossible || stop == ObserverStop::Sideways =>
-                    {
+                    Some(inside) if blocked => {
                         self.settle_to_start(plant, &from_pose, &inside, direction)?;
                     }
                     _ => break,
@@ -1741,11 +1768,21 @@ impl<'a> Run<'a> {
             // A pass on earlier paths all along can still cross into another corridor: at a
             // crossing narrower than the path tolerance, the passes that turned there lie
             // within it of each other. It then stops following the earlier passes it followed
-            // (pass and sense) and follows others from one sample to the next: it has left
-            // the earlier paths at a junction and joined others there, a rejoin. Only for
-            // planar following (a pinned binormal, as in a maze): on the gearbox's lanes in
-            // 3-D the rule made a route replay miss its node (not yet understood).
-            std::mem::swap(&mut followed_before, &mut followed_now);
+            // (pass and sense) and follows only others: it has left the earlier paths at a
+            // junction and joined others there, a rejoin. Only for planar following (a pinned
+            // binormal, as in a maze): on the gearbox's lanes in 3-D the rule made a route
+            // replay miss its node (not yet understood).
+            //
+            // The passes followed before are the last ones followed: turning across a
+            // junction, the tangent can lie more than `FOLLOW_MAX_ANGLE_RAD` off every
+            // earlier pass there for a few samples (a pass pressed into a crossing's far
+            // corner), and the switch goes through an empty set.
+            if !followed_now.is_empty() {
+                std::mem::swap(&mut followed_before, &mut followed_now);
+            }
+            if !on_path {
+                followed_before.clear();
+            }
             run.index
                 .followed(&s.pose, &s.frame.t, path_tol, lever, &mut followed_now);
             let switched = planar
@@ -1754,9 +1791,14 @@ impl<'a> Run<'a> {
                 && !followed_before.is_empty()
                 && !followed_now.is_empty()
                 && followed_now.iter().all(|f| !followed_before.contains(f));
+            // Back within half the path tolerance of its own path, the pass has gone round a
+            // loop, even if it has been on earlier paths all along (an earlier pass went round
+            // the same loop and this one follows it): without this it would follow that pass
+            // round the loop until its time limit. (Off earlier paths, `close` sees it too.)
+            let looped = own.near(&s.pose, 0.5 * path_tol, lever);
             let r = if let Some(first) = crossed {
                 ObserverStop::Rejoin(first)
-            } else if (close && !was_on_path) || switched {
+            } else if (close && !was_on_path) || switched || looped {
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {
@@ -1847,8 +1889,8 @@ impl<'a> Run<'a> {
         });
         self.pass_len.push(length);
         self.pass_start.push(start);
-        if let Some(last) = samples.last() {
-            self.reopen_reverse(to, &last.frame.t);
+        if let Some(heading) = arrival_heading(&samples, tol) {
+            self.reopen_reverse(to, &heading);
         }
         let at = plant.measurement().pose;
         self.here =
@@ -1857,7 +1899,7 @@ impl<'a> Run<'a> {
         Ok(PairStatus::Examined)
     }
 
-    /// A pass that arrived at `node` moving along `tangent` (within
+    /// A pass that arrived at `node` moving along `tangent` (its [`arrival_heading`], within
     /// [`CORRIDOR_MAX_ANGLE_RAD`] of a world axis) shows that the way back out is open: if the
     /// reverse direction was found impossible from the node (tried before any pass had come
     /// along that corridor, from a place beside its opening), its pairs are tried again, once,

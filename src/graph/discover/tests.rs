@@ -1,8 +1,9 @@
-//! Unit tests of the edge geometry: places centred between the walls felt across them, cut
-//! paths moved onto the line between their nodes and led in from the tail, against
-//! hand-checked values.
+//! Unit tests of discovery's geometry against hand-checked values: places centred between
+//! the walls felt across them, cut paths moved onto the line between their nodes and led in
+//! from the tail, and the heading a pass arrived with.
 
-use super::{centre_path, centred_position, lead_in};
+use super::{arrival_heading, centre_path, centred_position, lead_in};
+use crate::control::PathSample;
 use crate::math::{Pose, Vec3};
 
 fn at(x: f64, y: f64, z: f64) -> Pose {
@@ -204,4 +205,54 @@ fn a_path_that_starts_at_its_tail_has_no_lead_in() {
     let before = (times.clone(), poses.clone());
     lead_in(&mut times, &mut poses, &at(0.0, 0.0, 0.0), 0.05);
     assert_eq!((times, poses), before);
+}
+
+fn sample_at(x: f64, y: f64) -> PathSample {
+    let mut s = PathSample::default();
+    s.pose.position_m = Vec3::new(x, y, 0.0);
+    s
+}
+
+/// A pass along −x, 1 mm a sample, whose last step turns towards +y (43° off −x, as a
+/// pass that stops at a crossing while its probe pushes it into the side opening): over
+/// a 20 mm span its arrival is the chord from the last sample at least 20 mm back,
+/// (0.369, 0.25), to (0.3485, 0.2514): (−0.0205, 0.0014) / 0.020548 =
+/// (−0.99767, 0.06813), 3.9° off −x.
+#[test]
+fn arrival_heading_is_the_chord_over_the_span_not_the_last_step() {
+    let mut path: Vec<PathSample> = (0..=40)
+        .map(|k| sample_at(0.39 - 0.001 * k as f64, 0.25))
+        .collect();
+    path.push(sample_at(0.3485, 0.2514));
+    let h = arrival_heading(&path, 0.02).unwrap();
+    assert!(
+        (h.x + 0.99767).abs() < 1e-5 && (h.y - 0.06813).abs() < 1e-5,
+        "{h:?}"
+    );
+    let last = path[41].pose.position_m - path[40].pose.position_m;
+    assert!(
+        last.y / last.norm() > 0.68,
+        "the last step is 43° off −x: {last:?}"
+    );
+}
+
+/// A pass shorter than the span arrives along its whole chord; one that did not move has
+/// no arrival heading.
+#[test]
+fn arrival_heading_of_short_and_still_passes() {
+    let path = [
+        sample_at(0.0, 0.0),
+        sample_at(0.0, 0.003),
+        sample_at(0.004, 0.003),
+    ];
+    let h = arrival_heading(&path, 0.02).unwrap();
+    assert!(
+        (h.x - 0.8).abs() < 1e-12 && (h.y - 0.6).abs() < 1e-12,
+        "{h:?}"
+    );
+    assert_eq!(
+        arrival_heading(&[sample_at(0.1, 0.1), sample_at(0.1, 0.1)], 0.02),
+        None
+    );
+    assert_eq!(arrival_heading(&[], 0.02), None);
 }

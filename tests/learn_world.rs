@@ -90,7 +90,7 @@ fn locked_maze_shortest_path_fails_and_q_lambda_succeeds() {
 /// reward (Markov: 20 on completion, γ alone preferring short walks). With the paper's 20/k,
 /// whose value depends on the whole episode, a value near the goal learned with α = 0.9 after
 /// a long exploratory episode can fall below the stale value of an action that loops back,
-/// and about one run in five ends with such a loop (65 of 80 runs over seeds 0–3 succeed;
+/// and about one run in eight ends with such a loop (71 of 80 runs over seeds 0–3 succeed;
 /// `locked_maze_with_the_paper_reward_succeeds_in_most_runs` below).
 #[test]
 fn locked_maze_q_lambda_succeeds_in_95_percent_of_20_runs() {

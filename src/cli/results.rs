@@ -55,7 +55,7 @@ struct Experiment {
 const MAZE_NOTE: &str = "With the paper's reward 20/k the greedy policy keeps flipping between episodes: a long exploratory episode pays little at the goal, and with α = 0.9 that pulls the values near the goal down (the reward depends on the whole episode, so it is not Markov). \"Optimal and stays so\" is therefore reached late, far from the paper's ≤ 5; the cost per episode itself falls near the optimum within a few episodes (see `contex run`'s curve.svg). A constant reward of 20, with γ alone preferring short walks, converges after the first successful episode. We keep the paper's reward as the default and report both.";
 const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key. The acceptance bar is ≥ 95 % of runs. With the constant reward it is met (80 of 80 runs over seeds 0–3, the row *constant reward 20*). With the paper's reward 20/k it is not: 71 of 80 runs over seeds 0–3 (`locked_maze_with_the_paper_reward_succeeds_in_most_runs`). The failing greedy policies loop, e.g. from the state (J6, previous node the key) back to the key, or from the first junction back to the start. Their tables show why: 20/k depends on the whole episode, and with α = 0.9 the value of the way out is overwritten by the little that the last, long exploratory episode paid, while the action that loops back keeps γ² times an older, higher value. The Markov constant reward has no such whipsaw; a smaller α averages it out (`--alpha 0.5`: 77 of 80). Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6 (it was at the cell boundary, where a blocked push made a node of its own and put the hidden state two nodes deep, beyond κ = 1). The discovered κ = 1 graph's shortest walk (4 edges) ends with J6 → exit from the state (J6, previous node below it), a transition discovery recorded after it had visited the key three nodes earlier, beyond κ = 1: in the world that edge stops at the closed barrier, at no node (the *missed* transitions below), so no policy can take it. World-mode convergence is therefore judged against the best policy over the outcomes actually executed (6 edges: past the key), not against the recorded graph; graph-mode learners, which only see the recorded transitions, learn the 4-edge walk and fail in the world.";
 const DOOR_NOTE: &str = "One learned policy opens the door whether it was locked or not: every run's greedy policy is executed once more with the lock forced engaged and forced disengaged (the line below the table). A press against the locked door leaves the handle at rest and the robot is recognised at the start node again; the world environment gives that the state *blocked at the start* (in Eq. 10 the start has no previous node, so \"at rest after a press that did not move\" is history the start state lacks), from which the learner goes on to lift the handle. Two policies work in both cases: lift, rest, press, pull (4 edges), and press, then lift where the press failed (2 or 5 edges, 3.5 on average with the lock engaged in half of the episodes); the second is optimal on average, the first in the worst case. *Episodes to converge* asks for the optimum on average, and with the paper's reward and α = 0.9 the greedy policy flips between the two (a pull after a lucky press pays 20/2, a lift-first walk 20/4), so few runs converge by that definition although all of them open the door. The row *judged: sure to reach the goal* (`--judge sure`) asks only for a greedy policy that opens the door whatever the outcomes seen, as the paper's curves (Fig. 9) show it: learning is the same, only the verdict differs. Graph-mode learners see only the recorded transitions, where the press always works, and learn press-pull, which fails when the door is locked. The latch of the built-in door releases at −0.4 rad (it was at −0.5 rad, the angle the 7 N probe holds the handle at against its spring, so a pull opened the leaf only when it began from a deep press: discovery did, CDMP replay did not).";
-const GEARBOX_NOTE: &str = "The task is the paper's shift sequence 1 → 2 → 3 → 4 → 5 from neutral (the world file's task `shift-up`; its goals are regions around each gear's end of lane, checked on the pose of the node reached). Q(λ) learns over states (node, next goal), so the neutral lanes get one Q row per stage of the sequence, and is rewarded once, on engaging 5th gear after the other four. On the discovered graph's recorded transitions the 12-edge walk is learned; with the paper's reward 20/k a walk of 12 edges pays 1.7 at best and exploratory episodes of up to 200 steps pay almost nothing, so the greedy policy settles late, while a constant reward converges within 2 episodes. In the world the sequence is executed as on the graph: the replayed edges from the 1/2 junction into gears 1 and 2 used to stall at the lane mouth, because discovery placed that junction where its passes turned, at the mouth's inner corner 0.5 mm outside the 8 mm lanes, and cut the edges there, pressed against the lane wall. Discovery now centres every place between the walls felt across it and moves each edge's path onto the line between its nodes (README, *Edges between crossings*), and every gearbox edge arrives where the graph says except those along the lower lane behind the push-down (reverse), where the return spring lifts the compliant replay back up the push-down. What is left is the learner's: with the paper's reward about half the runs do not settle within 30 episodes, in the world as on the graph, while the constant reward converges within 2 episodes in the world too (a few world-mode runs only, as every unsettled episode runs to the 200-step limit).";
+const GEARBOX_NOTE: &str = "The task is the paper's shift sequence 1 → 2 → 3 → 4 → 5 from neutral (the world file's task `shift-up`; its goals are regions around each gear's end of lane, checked on the pose of the node reached). Q(λ) learns over states (node, next goal), so the neutral lanes get one Q row per stage of the sequence, and is rewarded once, on engaging 5th gear after the other four. On the discovered graph's recorded transitions the 12-edge walk is learned; with the paper's reward 20/k a walk of 12 edges pays 1.7 at best and exploratory episodes of up to 200 steps pay almost nothing, so the greedy policy settles late, while a constant reward converges within 2 episodes. In the world the sequence is executed as on the graph: the replayed edges from the 1/2 junction into gears 1 and 2 used to stall at the lane mouth, because discovery placed that junction where its passes turned, at the mouth's inner corner 0.5 mm outside the 8 mm lanes, and cut the edges there, pressed against the lane wall. Discovery now centres every place between the walls felt across it and moves each edge's path onto the line between its nodes (README, *Edges between crossings*), and every gearbox edge arrives where the graph says except those along the lower lane behind the push-down (reverse), where the return spring lifts the compliant replay back up the push-down. What is left is the learner's: with the paper's reward about half the runs do not settle within 30 episodes, in the world as on the graph, while the constant reward converges within 2 episodes in the world too.";
 
 const BAYONET_NOTE: &str = "The licence-plate light: push the lamp in 8 mm against its spring, turn it by 0.6 rad, and let the spring seat it 4 mm back in the locking notch; pushing on past the turn junction reaches a dead end. Discovery follows the (z, rotation about z) slot with its probe in that plane and rotational gains scaled to the lamp's 0.03 m lever (the paper's 60 Nm/rad would be stiffer than the walls there), and finds the five places of the mechanism and its eight transitions.";
 
@@ -94,7 +94,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         world: "gearbox",
         paper: "6–7 cycles (Fig. 11)",
         flat: false,
-        world_batch: Some((4, 30)),
+        world_batch: None,
         note: GEARBOX_NOTE,
         gap: Some("gearbox (the 12-edge sequence settles late with the paper's reward)"),
         task: Some("shift-up"),
@@ -334,19 +334,19 @@ grid of the measured position, moves of one cell by the impedance controller, no
                     ),
                 ),
             );
-            runs.insert(
-                2,
-                (
-                    "Q(λ), world mode, constant reward 20".into(),
-                    plan(
-                        Mode::World,
-                        Algo::QLambda,
-                        RewardArg::Constant,
-                        JudgeArg::Optimal,
-                    ),
-                ),
-            );
         }
+        runs.insert(
+            if x.sure_row { 2 } else { 1 },
+            (
+                "Q(λ), world mode, constant reward 20".into(),
+                plan(
+                    Mode::World,
+                    Algo::QLambda,
+                    RewardArg::Constant,
+                    JudgeArg::Optimal,
+                ),
+            ),
+        );
         if x.flat {
             runs.push((
                 "flat Q(λ) on a grid, world".into(),

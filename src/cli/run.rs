@@ -202,9 +202,17 @@ pub fn run(a: RunArgs) -> Result<()> {
     if let Some(dir) = &a.output {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+        let reward = match a.reward {
+            RewardArg::InverseSteps => "",
+            RewardArg::Constant => ", constant reward",
+        };
         let title = match &a.task {
-            Some(t) => format!("{}, task {t}: Q(λ), {} mode", world.name, a.mode.label()),
-            None => format!("{}: Q(λ), {} mode", world.name, a.mode.label()),
+            Some(t) => format!(
+                "{}, task {t}: Q(λ), {} mode{reward}",
+                world.name,
+                a.mode.label()
+            ),
+            None => format!("{}: Q(λ), {} mode{reward}", world.name, a.mode.label()),
         };
         let files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),

@@ -767,6 +767,53 @@ fn arrival_heading(samples: &[PathSample], span_m: f64) -> Option<Vec3> {
     (end - from).try_normalize(1e-9)
 }
 
+/// Where a pass that came back onto its own path at its last sample turned back, if it did:
+/// `None` for a pass that went round a loop.
+///
+/// The own path it met is its sample nearest to the last one among those at least two path
+/// tolerances (`path_tol_m`) of path length back, as the observer's own path index holds
+/// them. A pass that went round a loop left a node tolerance (`tol_m`) of the last sample
+/// between that sample and its end (a loop of corridors is longer than that); one that stayed
+/// within it all the way turned back where it was: a pass that crept along a corridor with
+/// its tangent stuck (its probe pushing it, its tangent into the side wall) bounces off the
+/// far wall of the corner it reaches and comes back along the corridor's other wall, and the
+/// loop closes a few mm short of that corner. The corner is where it turned: of those
+/// samples, the one farthest from the last. (Measured: the 40x40 perfect maze of seed 1 closed
+/// such a loop 8 mm above the corner at (3.55, 1.05); from a place there, every pass into the
+/// corner's -x corridor met the side wall, and 202 of its 1106 nodes were never found.)
+fn turned_back_at(
+    samples: &[PathSample],
+    tol_m: f64,
+    path_tol_m: f64,
+    lever_m: f64,
+) -> Option<usize> {
+    let last = &samples.last()?.pose;
+    let mut behind_m = 0.0;
+    let mut met: Option<(f64, usize)> = None;
+    for k in (0..samples.len() - 1).rev() {
+        behind_m += (samples[k + 1].pose.position_m - samples[k].pose.position_m).norm();
+        if behind_m < 2.0 * path_tol_m {
+            continue;
+        }
+        let d = pose_distance(&samples[k].pose, last, lever_m);
+        if met.is_none_or(|(b, _)| d < b) {
+            met = Some((d, k));
+        }
+    }
+    let (_, met) = met?;
+    let mut turn: Option<(f64, usize)> = None;
+    for (k, s) in samples.iter().enumerate().skip(met) {
+        let d = pose_distance(&s.pose, last, lever_m);
+        if d >= tol_m {
+            return None;
+        }
+        if turn.is_none_or(|(b, _)| d > b) {
+            turn = Some((d, k));
+        }
+    }
+    turn.map(|(_, k)| k)
+}
+
 /// How often a route replay is tried before discovery gives up on reaching a node.
 const ROUTE_ATTEMPTS: usize = 3;
 
@@ -1697,6 +1744,8 @@ impl<'a> Run<'a> {
         // place beside an opening has no corridor start to try instead, and a step that
         // slides along is how that search gets past it.
         let mut heading_checked = !planar || direction.coord.is_rotation() || stop_and_probe;
+        // The sample at which the pass came back onto its own path, if that ended it.
+        let mut looped_at: Option<usize> = None;
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
             let from_start = pose_distance(&s.pose, &start_pose, lever);
             if stop_and_probe && from_start > step_m {
@@ -1799,6 +1848,9 @@ impl<'a> Run<'a> {
             let r = if let Some(first) = crossed {
                 ObserverStop::Rejoin(first)
             } else if (close && !was_on_path) || switched || looped {
+                if looped {
+                    looped_at = Some(i);
+                }
                 ObserverStop::Rejoin(i)
             } else if on_path && !was_on_path {
                 match rejoining {
@@ -1861,7 +1913,15 @@ impl<'a> Run<'a> {
         let end_place = match stop {
             ObserverStop::Place(p) => p,
             ObserverStop::Rejoin(i) => {
-                let pose = junction(self, samples[i].pose);
+                let pose = match looped_at
+                    .and_then(|l| {
+                        (l == i).then(|| turned_back_at(&samples[..=i], tol, path_tol, lever))
+                    })
+                    .flatten()
+                {
+                    Some(turn) => samples[turn].pose,
+                    None => junction(self, samples[i].pose),
+                };
                 self.place_at(&pose, false)
             }
             ObserverStop::Step(i) => self.place_at(&samples[i].pose, false),

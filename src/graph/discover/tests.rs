@@ -2,7 +2,7 @@
 //! the walls felt across them, cut paths moved onto the line between their nodes and led in
 //! from the tail, and the heading a pass arrived with.
 
-use super::{arrival_heading, centre_path, centred_position, lead_in};
+use super::{arrival_heading, centre_path, centred_position, lead_in, turned_back_at};
 use crate::control::PathSample;
 use crate::math::{Pose, Vec3};
 
@@ -255,4 +255,32 @@ fn arrival_heading_of_short_and_still_passes() {
         None
     );
     assert_eq!(arrival_heading(&[], 0.02), None);
+}
+
+/// A pass that crept down a corridor (x = 3.5472, 0.5 mm a sample, from y = 1.1 to 1.049),
+/// bounced off the far wall of the corner there to (3.5527, 1.05) and came back up along the
+/// corridor's other wall (x = 3.5491) to y = 1.0575, where it met its own path (as in the 40x40
+/// perfect maze of seed 1): it turned back at the sample farthest from its last one, the
+/// corner's (3.5472, 1.049), 8.71 mm away (the bounce at (3.5527, 1.05) is 8.32 mm away).
+#[test]
+fn a_pass_that_comes_back_along_its_corridor_turned_back_at_the_corner() {
+    let mut path: Vec<PathSample> = (0..=102)
+        .map(|k| sample_at(3.5472, 1.1 - 0.0005 * k as f64))
+        .collect();
+    path.push(sample_at(3.5527, 1.05));
+    path.extend((1..=15).map(|k| sample_at(3.5491, 1.05 + 0.0005 * k as f64)));
+    assert_eq!(turned_back_at(&path, 0.02, 0.006, 0.05), Some(102));
+}
+
+/// A pass that went round a square loop of 0.1 m (1 mm a sample) and came back within 1.5 mm
+/// of where it started did not turn back: it left a node tolerance of its last sample.
+#[test]
+fn a_pass_round_a_loop_did_not_turn_back() {
+    let mut path = Vec::new();
+    path.extend((0..100).map(|k| sample_at(0.001 * k as f64, 0.0)));
+    path.extend((0..100).map(|k| sample_at(0.1, 0.001 * k as f64)));
+    path.extend((0..100).map(|k| sample_at(0.1 - 0.001 * k as f64, 0.1)));
+    path.extend((0..=97).map(|k| sample_at(0.0015, 0.1 - 0.001 * k as f64)));
+    assert_eq!(turned_back_at(&path, 0.02, 0.006, 0.05), None);
+    assert_eq!(turned_back_at(&path[..1], 0.02, 0.006, 0.05), None);
 }

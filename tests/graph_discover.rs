@@ -198,6 +198,19 @@ fn perfect_maze_5x6_seed_509_is_discovered_exactly() {
     perfect_maze_is_discovered_exactly(5, 6, 509);
 }
 
+/// The 40x40 perfect maze of generator seed 1 (sensor-noise seed 1), which `contex bench`
+/// found 902 of 1106 nodes of: a pass crept down the corridor into the corner at (3.55, 1.05)
+/// with its tangent stuck against the side wall, bounced off the corner's far wall and came
+/// back up onto its own path, and the place went where that loop closed, 8 mm above the
+/// corner, beside the -x corridor's opening; every pass into it met the side wall and the
+/// 202 nodes behind it were never found. The place is now where the pass turned back.
+#[test]
+#[ignore = "slow: a 40x40 discovery takes about 40 s (measured: 38 s, 13237 passes); no \
+            smaller maze is known to show the fault"]
+fn perfect_maze_40x40_seed_1_is_discovered_exactly() {
+    perfect_maze_is_discovered_exactly(40, 40, 1);
+}
+
 /// The perfect maze of the size sweep (case 31, 5x6) whose route replay got lost.
 #[test]
 fn perfect_maze_5x6_seed_31_is_discovered_exactly() {

@@ -11,29 +11,17 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use contex::bench::spanning_tree_maze;
+use contex::bench::maze_learning_workload;
 use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost, QLambdaConfig, RunsConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-const SIDE: u32 = 40;
-const CELL_M: f64 = 0.02;
-const CELL_S: f64 = 0.4;
-
 fn bench(c: &mut Criterion) {
-    let env = spanning_tree_maze(SIDE, 1, CELL_M, CELL_S);
+    let (env, learner, runs) = maze_learning_workload();
     let optimal = bfs_path(env.graph(), env.start(), env.goal())
         .expect("valid nodes")
         .expect("a spanning tree connects the corners");
-    let learner = QLambdaConfig {
-        max_steps_per_episode: 10_000,
-        ..QLambdaConfig::default()
-    };
-    let runs = RunsConfig {
-        runs: 20,
-        episodes: 50,
-    };
     let once = |oracle: bool| {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let make = |_| Ok(env.clone());

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::control::{CsfConfig, CsfController};
 use crate::dmp::PoseTrajectory;
-use crate::learn::{Edge, EdgeList, GraphEnv, NodeId};
+use crate::learn::{Edge, EdgeList, GraphEnv, NodeId, QLambdaConfig, RunsConfig};
 use crate::math::{Pose, Quat, Vec3};
 use crate::world::{Plant, Sim};
 
@@ -131,6 +131,21 @@ pub fn spanning_tree_maze(side: u32, seed: u64, cell_m: f64, cell_s: f64) -> Gra
     }
     let graph = EdgeList::new(cells, edges).expect("valid grid");
     GraphEnv::new(graph, NodeId(0), NodeId(cells - 1)).expect("valid corners")
+}
+
+/// The Q(λ) benchmark: the graph of a 40 × 40 perfect maze (generator seed 1, cells 0.02 m
+/// and 0.4 s apart), the paper's learner with an episode limit of 10 000 steps (an untrained
+/// agent random-walks through the tree), and 20 runs × 50 episodes.
+pub fn maze_learning_workload() -> (GraphEnv, QLambdaConfig, RunsConfig) {
+    let learner = QLambdaConfig {
+        max_steps_per_episode: 10_000,
+        ..QLambdaConfig::default()
+    };
+    let runs = RunsConfig {
+        runs: 20,
+        episodes: 50,
+    };
+    (spanning_tree_maze(40, 1, 0.02, 0.4), learner, runs)
 }
 
 /// CPU time of this thread in ns (Linux `/proc/thread-self/schedstat`), which unlike wall

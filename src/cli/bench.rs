@@ -12,10 +12,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use contex::bench::{csf_steps, ms_per_call, spanning_tree_maze, synthetic_demo, Clock};
+use contex::bench::{csf_steps, maze_learning_workload, ms_per_call, synthetic_demo, Clock};
 use contex::dmp::{rms_errors, CartesianDmp, DmpConfig};
 use contex::graph::{Discoverer, DiscoveryConfig};
-use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost, QLambdaConfig, RunsConfig};
+use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost};
 use contex::world::truth::ground_truth;
 use contex::world::{generate_maze, resolve_world, MazeSpec, Plant, Sim};
 
@@ -201,17 +201,9 @@ fn bench_discover(sizes: &[usize]) -> Result<Vec<DiscoverResult>> {
 
 fn bench_learn() -> Result<LearnResult> {
     let progress = spinner("learn");
-    let env = spanning_tree_maze(40, 1, 0.02, 0.4);
+    let (env, learner, runs) = maze_learning_workload();
     let optimal = bfs_path(env.graph(), env.start(), env.goal())?
         .context("a spanning tree connects its corners")?;
-    let learner = QLambdaConfig {
-        max_steps_per_episode: 10_000,
-        ..QLambdaConfig::default()
-    };
-    let runs = RunsConfig {
-        runs: 20,
-        episodes: 50,
-    };
     let t = Instant::now();
     let (result, _) = run_many(
         &learner,

@@ -436,43 +436,40 @@ impl LearnerArgs {
     /// The configuration of `algo` with these parameters and `reward`; an error names the
     /// command-line flag of a value out of range.
     pub fn config(self, algo: Algo, reward: RewardArg) -> Result<QLambdaConfig> {
-        learner_config_of(algo, reward, self)
-    }
-}
-
-fn learner_config_of(algo: Algo, reward: RewardArg, p: LearnerArgs) -> Result<QLambdaConfig> {
-    let base = match algo {
-        Algo::Q => QLambdaConfig::q_learning(),
-        _ => QLambdaConfig::default(),
-    };
-    let mut c = QLambdaConfig {
-        reward: match reward {
-            RewardArg::InverseSteps => Reward::default(),
-            RewardArg::Constant => Reward::Constant { goal_reward: 20.0 },
-        },
-        learning_rate: p.alpha.unwrap_or(base.learning_rate),
-        discount: p.gamma.unwrap_or(base.discount),
-        max_steps_per_episode: p.max_steps.unwrap_or(base.max_steps_per_episode),
-        ..base
-    };
-    if algo != Algo::Q {
-        c.trace_decay = p.lambda.unwrap_or(base.trace_decay);
-    }
-    c.exploration.greedy_probability = p.epsilon.unwrap_or(base.exploration.greedy_probability);
-    if c.max_steps_per_episode == 0 {
-        bail!("--max-steps must be at least 1");
-    }
-    c.validate().map_err(|e| {
-        let flag = match e.field {
-            "learning_rate" => "--alpha",
-            "discount" => "--gamma",
-            "trace_decay" => "--lambda",
-            "exploration.greedy_probability" => "--epsilon",
-            other => other,
+        let p = self;
+        let base = match algo {
+            Algo::Q => QLambdaConfig::q_learning(),
+            _ => QLambdaConfig::default(),
         };
-        anyhow::anyhow!("{flag} {}: expected {}", e.value, e.expected)
-    })?;
-    Ok(c)
+        let mut c = QLambdaConfig {
+            reward: match reward {
+                RewardArg::InverseSteps => Reward::default(),
+                RewardArg::Constant => Reward::Constant { goal_reward: 20.0 },
+            },
+            learning_rate: p.alpha.unwrap_or(base.learning_rate),
+            discount: p.gamma.unwrap_or(base.discount),
+            max_steps_per_episode: p.max_steps.unwrap_or(base.max_steps_per_episode),
+            ..base
+        };
+        if algo != Algo::Q {
+            c.trace_decay = p.lambda.unwrap_or(base.trace_decay);
+        }
+        c.exploration.greedy_probability = p.epsilon.unwrap_or(base.exploration.greedy_probability);
+        if c.max_steps_per_episode == 0 {
+            bail!("--max-steps must be at least 1");
+        }
+        c.validate().map_err(|e| {
+            let flag = match e.field {
+                "learning_rate" => "--alpha",
+                "discount" => "--gamma",
+                "trace_decay" => "--lambda",
+                "exploration.greedy_probability" => "--epsilon",
+                other => other,
+            };
+            anyhow::anyhow!("{flag} {}: expected {}", e.value, e.expected)
+        })?;
+        Ok(c)
+    }
 }
 
 /// The parameters `config` learns with, for the JSON summary.

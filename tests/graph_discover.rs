@@ -187,7 +187,7 @@ proptest! {
 /// -x corridor, and the edge down to (0.65, 0.05) was missed (21 nodes, 39 of 40 edges).
 #[test]
 fn perfect_maze_7x5_seed_987_is_discovered_exactly() {
-    perfect_maze_is_discovered_exactly(7, 5, 987);
+    maze_is_discovered_exactly(7, 5, 987, 0.0);
 }
 
 /// A perfect maze whose junction place at (0.05, 0.25) was found 8 mm below the +x corridor's
@@ -195,7 +195,7 @@ fn perfect_maze_7x5_seed_987_is_discovered_exactly() {
 /// passes slid into the ±y corridors, and the edge to (0.15, 0.25) was missed.
 #[test]
 fn perfect_maze_5x6_seed_509_is_discovered_exactly() {
-    perfect_maze_is_discovered_exactly(5, 6, 509);
+    maze_is_discovered_exactly(5, 6, 509, 0.0);
 }
 
 /// The 40x40 perfect maze of generator seed 1 (sensor-noise seed 1), which `contex bench`
@@ -208,21 +208,23 @@ fn perfect_maze_5x6_seed_509_is_discovered_exactly() {
 #[ignore = "slow: a 40x40 discovery takes about 40 s (measured: 38 s, 13237 passes); no \
             smaller maze is known to show the fault"]
 fn perfect_maze_40x40_seed_1_is_discovered_exactly() {
-    perfect_maze_is_discovered_exactly(40, 40, 1);
+    maze_is_discovered_exactly(40, 40, 1, 0.0);
 }
 
 /// The perfect maze of the size sweep (case 31, 5x6) whose route replay got lost.
 #[test]
 fn perfect_maze_5x6_seed_31_is_discovered_exactly() {
-    perfect_maze_is_discovered_exactly(5, 6, 31);
+    maze_is_discovered_exactly(5, 6, 31, 0.0);
 }
 
-fn perfect_maze_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
+/// The generated maze of this size and seed (`loops` 0: perfect; the property tests use 0.5
+/// for mazes with loops) is discovered exactly, with sensor noise of the same seed.
+fn maze_is_discovered_exactly(cols: usize, rows: usize, seed: u64, loops: f64) {
     let world = generate_maze(&MazeSpec {
         cols,
         rows,
         seed,
-        loops: 0.0,
+        loops,
         ..MazeSpec::default()
     })
     .unwrap();
@@ -368,7 +370,7 @@ fn mazes_with_loops_that_were_missed_are_discovered_exactly() {
 /// three nodes (a decision, truth says degree 1).
 #[test]
 fn maze_with_loops_5x7_seed_38_is_discovered_exactly() {
-    maze_with_loops_is_discovered_exactly(5, 7, 38);
+    maze_is_discovered_exactly(5, 7, 38, 0.5);
 }
 
 /// A maze with loops of the size sweep (case 26) with a late junction at (0.45, 0.25): the
@@ -380,7 +382,7 @@ fn maze_with_loops_5x7_seed_38_is_discovered_exactly() {
 /// edge from the corner at (0.35, 0.25) skipped the junction.
 #[test]
 fn maze_with_loops_7x5_seed_26_is_discovered_exactly() {
-    maze_with_loops_is_discovered_exactly(7, 5, 26);
+    maze_is_discovered_exactly(7, 5, 26, 0.5);
 }
 
 /// The first case the property test over mazes with loops found: the crossing at
@@ -395,7 +397,7 @@ fn maze_with_loops_7x5_seed_26_is_discovered_exactly() {
 /// was missed.
 #[test]
 fn maze_with_loops_7x7_seed_291_is_discovered_exactly() {
-    maze_with_loops_is_discovered_exactly(7, 7, 291);
+    maze_is_discovered_exactly(7, 7, 291, 0.5);
 }
 
 /// A maze with loops (the size sweep from seed 200, case 37) whose first pass from the
@@ -405,7 +407,7 @@ fn maze_with_loops_7x7_seed_291_is_discovered_exactly() {
 /// which left a place in the middle of a corridor.
 #[test]
 fn maze_with_loops_4x7_seed_237_is_discovered_exactly() {
-    maze_with_loops_is_discovered_exactly(4, 7, 237);
+    maze_is_discovered_exactly(4, 7, 237, 0.5);
 }
 
 /// A maze with loops that the property test found with 200 cases: the junction at
@@ -416,19 +418,7 @@ fn maze_with_loops_4x7_seed_237_is_discovered_exactly() {
 /// attempts discovery gave up on reaching the dead end at (0.15, 0.05).
 #[test]
 fn maze_with_loops_4x4_seed_483_is_discovered_exactly() {
-    maze_with_loops_is_discovered_exactly(4, 4, 483);
-}
-
-fn maze_with_loops_is_discovered_exactly(cols: usize, rows: usize, seed: u64) {
-    let world = generate_maze(&MazeSpec {
-        cols,
-        rows,
-        seed,
-        loops: 0.5,
-        ..MazeSpec::default()
-    })
-    .unwrap();
-    discover_and_compare(&world, seed).unwrap_or_else(|e| panic!("{e}"));
+    maze_is_discovered_exactly(4, 4, 483, 0.5);
 }
 
 /// The passes of one sweep case, for diagnosis (`CASE=k`; `COLS`, `ROWS`, `LOOPS` override the

@@ -105,19 +105,8 @@ fn door(unlocked: bool) -> WorldDef {
 }
 
 fn door_graph() -> (WorldDef, TaskGraph) {
-    let (world, _) = resolve_world("door").unwrap();
-    let d = Discoverer::new(DiscoveryConfig::for_world(&world))
-        .unwrap()
-        .run(&mut Sim::new(&world, 0))
-        .unwrap();
-    let id = WorldId {
-        name: world.name.clone(),
-        hash: WorldHash::of_ron_text(""),
-    };
-    let g = d
-        .to_task_graph(id, &DmpConfig::with_basis(30), false)
-        .unwrap();
-    (world, g)
+    let (world, graph, _) = world_graph("door", 0, None);
+    (world, graph)
 }
 
 /// Regression: the door's pull edge did not open the leaf when replayed after a replayed
@@ -203,19 +192,21 @@ fn a_press_against_the_locked_door_leads_to_the_state_blocked_at_the_start() {
 
 /// The gearbox graph discovered with the world's settings (as `contex run gearbox` does).
 fn gearbox_graph(seed: u64) -> (WorldDef, TaskGraph, contex::graph::Discovery) {
-    world_graph("gearbox", seed, true)
+    world_graph("gearbox", seed, Some(true))
 }
 
-/// A built-in world's graph discovered with the world's settings, places centred or not.
+/// A built-in world's graph discovered with the world's settings, places centred or not
+/// (`None`: as the world's settings say).
 fn world_graph(
     name: &str,
     seed: u64,
-    centre_places: bool,
+    centre_places: Option<bool>,
 ) -> (WorldDef, TaskGraph, contex::graph::Discovery) {
     let (world, _) = resolve_world(name).unwrap();
+    let defaults = DiscoveryConfig::for_world(&world);
     let cfg = DiscoveryConfig {
-        centre_places,
-        ..DiscoveryConfig::for_world(&world)
+        centre_places: centre_places.unwrap_or(defaults.centre_places),
+        ..defaults
     };
     let d = Discoverer::new(cfg)
         .unwrap()
@@ -327,7 +318,7 @@ fn diagnose_world_edges() {
         .unwrap_or(0);
     let name = std::env::var("WORLD").unwrap_or_else(|_| "gearbox".into());
     let centre = std::env::var("CENTRE").map_or(true, |v| v != "0");
-    let (world, graph, d) = world_graph(&name, seed, centre);
+    let (world, graph, d) = world_graph(&name, seed, Some(centre));
     let show = |p: &contex::math::Pose| {
         let v = p.position_m;
         format!("[{:.4} {:.4} {:.4}]", v.x, v.y, v.z)

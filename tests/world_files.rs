@@ -734,3 +734,19 @@ fn unreadable_file_is_an_io_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_spring_band_outside_the_slot_coordinates_is_named() {
+    let t = builtin_world("gearbox").unwrap().to_string();
+    let from = "also_within: [(coord: 2,";
+    assert!(t.contains(from), "`{from}` not in gearbox.ron");
+    let t = t.replacen(from, "also_within: [(coord: 5,", 1);
+    let e = broken(&t);
+    let (l, c) = pos_of(&t, "5, centre");
+    assert!(
+        e.starts_with(&format!(
+            "{ORIGIN}:{l}:{c}: field `mechanism.Slot.springs[1].also_within[0].coord`: slot coordinate index 5 is out of range"
+        )),
+        "{e}"
+    );
+}

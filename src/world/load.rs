@@ -1171,6 +1171,29 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
             sp.band_half_width,
             "a half-width in m or rad",
         )?;
+        for (j, b) in sp.also_within.iter().enumerate() {
+            let g = format!("{f}.also_within[{j}]");
+            if b.coord >= k {
+                return Err(problem(
+                    format!("{g}.coord"),
+                    format!(
+                        "slot coordinate index {} is out of range (expected 0 to {})",
+                        b.coord,
+                        k - 1
+                    ),
+                ));
+            }
+            finite(
+                &format!("{g}.centre"),
+                b.centre,
+                "a slot coordinate in m or rad",
+            )?;
+            positive(
+                &format!("{g}.half_width"),
+                b.half_width,
+                "a half-width in m or rad",
+            )?;
+        }
     }
     Ok(())
 }

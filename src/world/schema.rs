@@ -311,6 +311,23 @@ pub struct SlotSpringDef {
     pub band_centre: f64,
     /// Half-width of the band (m or rad).
     pub band_half_width: f64,
+    /// Further bands that must all hold as well (default none): the gearbox's centring spring
+    /// acts in the neutral lane (a band in y) of the upper plane only (a band in z), not in
+    /// the reverse gate behind the push-down.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub also_within: Vec<SlotBandDef>,
+}
+
+/// A band of one slot coordinate: `|value[coord] - centre| <= half_width`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotBandDef {
+    /// Index of the slot coordinate.
+    pub coord: usize,
+    /// Centre of the band (m or rad).
+    pub centre: f64,
+    /// Half-width of the band (m or rad).
+    pub half_width: f64,
 }
 
 /// A joint chain: joint 0 hangs from the world, joint i from link i−1; the grip is fixed

@@ -569,8 +569,15 @@ impl SlotHeld {
         let scale = *self.geom.scale();
         let mut fs = [0.0; MAX_SLOT_DIMS];
         for sp in &self.springs {
-            let band = s[sp.band_coord] / scale[sp.band_coord] - sp.band_centre;
-            if band.abs() <= sp.band_half_width {
+            let within = |coord: usize, centre: f64, half_width: f64| {
+                (s[coord] / scale[coord] - centre).abs() <= half_width
+            };
+            if within(sp.band_coord, sp.band_centre, sp.band_half_width)
+                && sp
+                    .also_within
+                    .iter()
+                    .all(|b| within(b.coord, b.centre, b.half_width))
+            {
                 fs[sp.coord] -= sp.stiffness_n_per_m * (s[sp.coord] - sp.rest * scale[sp.coord]);
             }
         }

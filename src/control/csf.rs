@@ -50,7 +50,13 @@
 //! compliance, and the one-step chord would follow the bounce back the way it came. When the
 //! sensed wrench exceeds `tangent.contact_threshold_n`, its direction is the contact normal, and
 //! for the next window of samples the chord's component along that normal (motion the way the
-//! wall pushes) is removed. Sliding along a wall is perpendicular to it and untouched.
+//! wall pushes) is removed. Sliding along a wall is perpendicular to it and untouched. Where
+//! the world has springs (`tangent.blocked_only_at_standstill`), a wrench that pushes along t
+//! is one of them helping the motion, not a wall the robot has met (a gear lever's centring
+//! spring on the way back to neutral): taken for a contact, the motion it helps would be
+//! removed from the chord and the tangent would turn to the noise that is left. (Without
+//! springs every sensed wrench is a wall's, also one that a tangent turning round a corner
+//! has left a little behind it.)
 //!
 //! **Blocked.** A contact whose wrench lies within `tangent.blocked_angle_rad` of −t meets the
 //! robot head-on: an end wall, a corner, a rounded dead end. The set-point's push is then
@@ -59,7 +65,11 @@
 //! traversed to and fro until the time limit). So while blocked the chord keeps only its part
 //! along the probe (the probe sliding the robot into a side branch is the one way on, as at a T
 //! junction), and nothing without a probe, so the pass stalls. A pass does not count as started
-//! while blocked along its search direction either (see [`super::StopConfig`]).
+//! while blocked along its search direction either (see [`super::StopConfig`]). Where the world
+//! has springs, a robot that still advances is not blocked (a spring along the way resists the
+//! motion head-on too), unless the wrench lies within `tangent.blocked_while_advancing_angle_rad`
+//! of −t: a wall met at a slant (a gear lever lifted by its return spring into the ceiling of
+//! the lane behind the push-down) guides the motion and must not freeze the tangent.
 //!
 //! **Phases.** After [`CsfController::reset`] the controller is [`Phase::Starting`]: the tangent
 //! is the search direction and no probing wrench is applied, so that "is motion possible in this
@@ -171,6 +181,13 @@ pub struct FrameConfig {
     /// frames' normals point across the plane, into the coordinates the world holds, and the
     /// probe never turns the robot into a side branch. Default: none.
     pub plane: Option<[Direction; 2]>,
+    /// With `pin_binormal`, a translational tangent within this angle, in rad, of the plane
+    /// across the pin is projected into the plane: motion along the pin while the pass goes
+    /// along the plane is not the constraint's direction (a gear lever's return spring lifts
+    /// it while it moves along the lane behind the push-down, and a tangent that followed the
+    /// lift would meet the lane's ceiling at a slant). A tangent farther out of the plane (a
+    /// pass down the push-down) is followed as it is. In 0 ..< π/2; default 0 (off).
+    pub plane_snap_rad: f64,
 }
 
 /// Everything the CSF controller and a pass need.
@@ -347,6 +364,20 @@ impl CsfConfig {
             "tangent.blocked_angle_rad",
             t.blocked_angle_rad,
             t.blocked_angle_rad >= 0.0 && t.blocked_angle_rad < std::f64::consts::FRAC_PI_2,
+            "an angle from 0 to below π/2",
+        )?;
+        check(
+            "tangent.blocked_while_advancing_angle_rad",
+            t.blocked_while_advancing_angle_rad,
+            t.blocked_while_advancing_angle_rad >= 0.0
+                && t.blocked_while_advancing_angle_rad <= t.blocked_angle_rad,
+            "an angle from 0 to tangent.blocked_angle_rad",
+        )?;
+        check(
+            "frame.plane_snap_rad",
+            self.frame.plane_snap_rad,
+            self.frame.plane_snap_rad >= 0.0
+                && self.frame.plane_snap_rad < std::f64::consts::FRAC_PI_2,
             "an angle from 0 to below π/2",
         )?;
         check(
@@ -561,7 +592,10 @@ impl CsfController {
         if self.sampled {
             let sensed6 = self.sensed6(measurement);
             self.blocked_share = self.blocked_share_of(&sensed6);
-            self.blocked = self.head_on(&sensed6) && !self.advancing(&measurement.pose);
+            let firm = self.cfg.tangent.blocked_while_advancing_angle_rad;
+            self.blocked = self.head_on(&sensed6, self.cfg.tangent.blocked_angle_rad)
+                && (!self.advancing(&measurement.pose)
+                    || (firm > 0.0 && self.head_on(&sensed6, firm)));
             self.last_sample = Some(measurement.pose);
             let blocked = self.phase == Phase::Following && self.blocked;
             let drift = if blocked {
@@ -638,7 +672,9 @@ impl CsfController {
     /// Remember the direction of a contact for one window of samples (module docs, "Contacts").
     fn note_contact(&mut self, sensed6: &Vec6) {
         let norm = sensed6.norm();
-        if norm > self.cfg.tangent.contact_threshold_n {
+        // With springs in the world, a wrench along t is one of them helping the motion.
+        let helps = self.cfg.tangent.blocked_only_at_standstill && sensed6.dot(&self.tangent) > 0.0;
+        if norm > self.cfg.tangent.contact_threshold_n && !helps {
             self.contact_normal = sensed6 / norm;
             self.contact_hold = self.cfg.tangent.window_samples + 1;
         } else {
@@ -693,12 +729,12 @@ impl CsfController {
         along >= min_step_m && along >= ADVANCE_MIN_COS * step.norm()
     }
 
-    /// `true` if the sensed wrench is a contact that meets the tangent head-on (within
-    /// `tangent.blocked_angle_rad` of −t; module docs, "Blocked").
-    fn head_on(&self, sensed6: &Vec6) -> bool {
+    /// `true` if the sensed wrench is a contact that meets the tangent head-on, within
+    /// `angle_rad` of −t (module docs, "Blocked").
+    fn head_on(&self, sensed6: &Vec6, angle_rad: f64) -> bool {
         let norm = sensed6.norm();
         norm > self.cfg.tangent.contact_threshold_n
-            && -sensed6.dot(&self.tangent) >= self.cfg.tangent.blocked_angle_rad.cos() * norm
+            && -sensed6.dot(&self.tangent) >= angle_rad.cos() * norm
     }
 
     /// The unit direction of the last probing wrench in the lever metric of the followed
@@ -751,6 +787,14 @@ impl CsfController {
     }
 
     fn set_tangent(&mut self, t: &Vec6) {
+        let mut t = *t;
+        if let (Some(pin), true) = (self.pin_linear, self.cfg.frame.plane_snap_rad > 0.0) {
+            let (l, a) = split(&t);
+            let out = l.dot(&pin);
+            if out.abs() <= self.cfg.frame.plane_snap_rad.sin() * l.norm() {
+                t = join(&(l - pin * out), &a);
+            }
+        }
         let norm = t.norm();
         if !(norm > 0.0 && norm.is_finite()) {
             return;
@@ -1080,6 +1124,113 @@ mod tests {
             c.command(&pushed(if k < 10 { 0.0 } else { 0.0005 }));
         }
         assert!(c.blocked());
+    }
+
+    /// A robot moving along +x at 0.05 m/s (0.5 mm per 10 ms sample) while sensing `force`;
+    /// returns whether it counts as blocked after `samples` samples.
+    fn blocked_while_moving(cfg: &CsfConfig, force: Vec3, samples: usize) -> bool {
+        let mut c = CsfController::new(cfg, 0.001).unwrap();
+        let at = |k: usize| Measurement {
+            pose: Pose::from_position(Vec3::new(0.0005 * (k / 10) as f64, 0.0, 0.0)),
+            wrench: Wrench {
+                force_n: force,
+                torque_nm: Vec3::zeros(),
+            },
+            ..Measurement::default()
+        };
+        c.reset(&at(0), "+x".parse().unwrap()).unwrap();
+        for k in 0..=10 * samples {
+            c.command(&at(k));
+        }
+        c.blocked()
+    }
+
+    #[test]
+    fn a_wall_met_at_a_slant_blocks_a_moving_robot_only_near_head_on() {
+        let mut cfg = CsfConfig::default();
+        cfg.tangent.blocked_only_at_standstill = true;
+        cfg.tangent.blocked_while_advancing_angle_rad = 45f64.to_radians();
+        // 5 N at 30° and at 60° from −t (both within the 70° of blocked_angle_rad).
+        let at = |deg: f64| {
+            let a = deg.to_radians();
+            Vec3::new(-a.cos(), 0.0, -a.sin()) * 5.0
+        };
+        assert!(blocked_while_moving(&cfg, at(30.0), 5));
+        assert!(!blocked_while_moving(&cfg, at(60.0), 5));
+        // Without the angle (the bayonet's setting) neither blocks a moving robot; with the
+        // default (no standstill rule) both do.
+        cfg.tangent.blocked_while_advancing_angle_rad = 0.0;
+        assert!(!blocked_while_moving(&cfg, at(30.0), 5));
+        let cfg = CsfConfig::default();
+        assert!(blocked_while_moving(&cfg, at(30.0), 5));
+        assert!(blocked_while_moving(&cfg, at(60.0), 5));
+    }
+
+    /// Follow a robot that moves by `step` (m per 10 ms sample) while sensing `force`, and
+    /// return the tangent after 20 samples.
+    fn followed_tangent(cfg: &CsfConfig, step: &dyn Fn(usize) -> Vec3, force: Vec3) -> Vec6 {
+        let mut c = CsfController::new(cfg, 0.001).unwrap();
+        let mut p = Vec3::zeros();
+        let at = |p: Vec3| Measurement {
+            pose: Pose::from_position(p),
+            wrench: Wrench {
+                force_n: force,
+                torque_nm: Vec3::zeros(),
+            },
+            ..Measurement::default()
+        };
+        c.reset(&at(p), "+x".parse().unwrap()).unwrap();
+        c.begin_following();
+        for k in 0..20 {
+            for _ in 0..10 {
+                c.command(&at(p));
+            }
+            p += step(k);
+        }
+        c.tangent()
+    }
+
+    #[test]
+    fn a_spring_that_helps_the_motion_is_no_contact() {
+        // 0.5 mm along +x and 0.2 mm across per sample (a robot crossing a wide lane while it
+        // moves along it: 22° off +x), helped by a 2 N spring along +x (a gear lever's
+        // centring spring on the way back to neutral). Taken for a contact, the spring's
+        // direction is removed from the chord and the tangent turns to +y, across the lane.
+        let step = |_| Vec3::new(0.0005, 0.0002, 0.0);
+        let mut cfg = CsfConfig::default();
+        cfg.tangent.compliance_m_per_n = 0.0;
+        cfg.tangent.blocked_only_at_standstill = true;
+        let expected = 0.5 / 0.29f64.sqrt(); // cos 21.8°
+        let t = followed_tangent(&cfg, &step, Vec3::new(2.0, 0.0, 0.0));
+        assert!((t[0] - expected).abs() < 1e-9, "{t:?}");
+        // A side wall's 2 N along −y is still a contact: moving away from it is a rebound,
+        // removed, and the tangent stays along the wall.
+        let away = |_| Vec3::new(0.0005, -0.0002, 0.0);
+        let t = followed_tangent(&cfg, &away, Vec3::new(0.0, -2.0, 0.0));
+        assert!((t[0] - 1.0).abs() < 1e-12, "{t:?}");
+    }
+
+    #[test]
+    fn a_tangent_near_the_plane_of_a_pinned_binormal_is_kept_in_it() {
+        let mut cfg = CsfConfig::default();
+        cfg.frame.pin_binormal = Some("+z".parse().unwrap());
+        cfg.frame.plane_snap_rad = 45f64.to_radians();
+        // Lifted 24° out of the plane while moving along +x: the tangent stays +x.
+        let lifted = |_| Vec3::new(0.0005, 0.0, 0.000225);
+        let t = followed_tangent(&cfg, &lifted, Vec3::zeros());
+        assert!((t[0] - 1.0).abs() < 1e-12 && t[2] == 0.0, "{t:?}");
+        // Down a push-down, 72° out of the plane: followed as it is.
+        let down = |_| Vec3::new(0.00016, 0.0, -0.0005);
+        let t = followed_tangent(&cfg, &down, Vec3::zeros());
+        let expected = Vec3::new(0.00016, 0.0, -0.0005).normalize();
+        assert!(
+            (t[0] - expected.x).abs() < 1e-9 && (t[2] - expected.z).abs() < 1e-9,
+            "{t:?}"
+        );
+        // Off by default.
+        cfg.frame.plane_snap_rad = 0.0;
+        let t = followed_tangent(&cfg, &lifted, Vec3::zeros());
+        assert!(t[2] > 0.3, "{t:?}");
     }
 
     #[test]

@@ -98,6 +98,11 @@ pub struct TangentConfig {
     /// a return spring along the way resists a motion that goes on and is no wall (a bayonet's
     /// spring meets every push inwards head-on). Default `false`; set for slots with springs.
     pub blocked_only_at_standstill: bool,
+    /// With `blocked_only_at_standstill`, a contact whose wrench lies within this angle, in rad,
+    /// of −t blocks even while the robot advances: it is a wall met head-on, not a spring along
+    /// the way nor a wall met at a slant. In 0 ..= `blocked_angle_rad`; default 0 (a bayonet's
+    /// spring is met exactly head-on, so no angle may block a moving robot there).
+    pub blocked_while_advancing_angle_rad: f64,
     /// Compliance between the measured TCP and the constraint, in m/N: the grasp (tool) spring
     /// in series with the wall. A wrench F on the TCP deflects the held object's contact
     /// point by C·F from the TCP, so the filter samples p + C·F instead of p: the motion of
@@ -122,6 +127,7 @@ impl Default for TangentConfig {
             contact_threshold_n: 1.0,
             blocked_angle_rad: 70f64.to_radians(),
             blocked_only_at_standstill: false,
+            blocked_while_advancing_angle_rad: 0.0,
             compliance_m_per_n: 7e-5,
         }
     }

@@ -53,7 +53,7 @@ use crate::control::{
 };
 use crate::math::{Pose, Vec3};
 use crate::spec::{Direction, Probe};
-use crate::world::{Plant, PlantError};
+use crate::world::{Measurement, Plant, PlantError};
 
 use super::edge::EdgePrimitive;
 use super::ids::{EdgeId, NodeId};
@@ -110,6 +110,16 @@ pub struct ExecuteConfig {
     /// Magnitudes of the probing wrench replayed with an edge found under a world-axis probe.
     /// Default: the CSF controller's (7 N, 0.1 Nm).
     pub probe: ProbeConfig,
+    /// A world-axis probe joins the replay once the robot has gone this far from where the
+    /// primitive starts, in m (lever metric), as an exploring pass probes only once its start
+    /// is confirmed ([`crate::control::StopConfig`]). From the gearbox's 5-lane junction,
+    /// above the push-down, the push-down probe replayed from the first step pressed the
+    /// lever down the push-down instead of along the neutral lane or into 5th gear. A probe
+    /// that the mechanism already pushes back against at the start (a handle held down, a
+    /// lever on a lane's floor) holds a state and joins at once. ≥ 0;
+    /// default 0 (from the start); [`ExecuteConfig::from_csf`] takes the progress and time
+    /// that confirm a start (2 mm, plus 0.05 s at the set-point speed: 4.5 mm).
+    pub probe_after_m: f64,
     /// Node matching tolerance, in m (lever metric). Default 0.02, the discovery's.
     pub node_tolerance_m: f64,
     /// Path length is summed in steps of at least this, in m, so sensor noise at rest does
@@ -136,6 +146,7 @@ impl Default for ExecuteConfig {
             settle_s: 1.0,
             straight_tolerance_m: 0.004,
             probe: ProbeConfig::default(),
+            probe_after_m: 0.0,
             node_tolerance_m: 0.02,
             min_motion_m: 0.001,
         }
@@ -155,6 +166,8 @@ impl ExecuteConfig {
             max_lead_m: csf.setpoint.max_lead_m,
             lever_m_per_rad: csf.setpoint.lever_m_per_rad,
             probe: csf.probe.clone(),
+            probe_after_m: csf.stop.start_progress_m
+                + csf.setpoint.speed_m_per_s * csf.stop.start_confirm_s,
             node_tolerance_m,
             ..ExecuteConfig::default()
         }
@@ -163,10 +176,6 @@ impl ExecuteConfig {
     fn validate(&self) -> Result<(), ExecuteError> {
         for (field, v) in [
             ("speed", self.speed),
-            (
-                "cross_stiffness_n_per_m",
-                self.cross_stiffness_n_per_m + 1.0,
-            ),
             ("max_lead_m", self.max_lead_m),
             ("lever_m_per_rad", self.lever_m_per_rad),
             ("rest_speed_m_per_s", self.rest_speed_m_per_s),
@@ -179,7 +188,23 @@ impl ExecuteConfig {
             ("min_motion_m", self.min_motion_m),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(ExecuteError::Config { field, value: v });
+                return Err(ExecuteError::Config {
+                    field,
+                    value: v,
+                    expected: "a positive number",
+                });
+            }
+        }
+        for (field, v) in [
+            ("cross_stiffness_n_per_m", self.cross_stiffness_n_per_m),
+            ("probe_after_m", self.probe_after_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ExecuteError::Config {
+                    field,
+                    value: v,
+                    expected: "a number ≥ 0",
+                });
             }
         }
         Ok(())
@@ -238,10 +263,12 @@ pub enum ExecuteError {
         primitive: &'static str,
     },
     /// A setting is out of range.
-    #[error("execute config field `{field}` = {value} is invalid; expected a positive number")]
+    #[error("execute config field `{field}` = {value} is invalid; expected {expected}")]
     Config {
         /// The field.
         field: &'static str,
+        /// What the field must be.
+        expected: &'static str,
         /// Its value.
         value: f64,
     },
@@ -465,6 +492,21 @@ impl Track {
     }
 }
 
+/// `true` if the mechanism already pushes back against `probe` at `m`, by at least half the
+/// probing wrench: the probe holds a state the previous edge left (a door handle held down
+/// against its return spring, a gear lever pressed onto a lane's floor) and is kept from the
+/// primitive's first step, not delayed by [`ExecuteConfig::probe_after_m`] (the door's pull,
+/// replayed with the handle let up for its first 4.5 mm, let the latch close).
+fn holds(probe: Probe, m: &Measurement, cfg: &ProbeConfig) -> bool {
+    let Probe::World(d) = probe else {
+        return false;
+    };
+    let (l, a) = d.linear_angular();
+    let (f, t) = (l * cfg.force_n, a * cfg.torque_nm);
+    let size = f.norm_squared() + t.norm_squared();
+    size > 0.0 && -(m.wrench.force_n.dot(&f) + m.wrench.torque_nm.dot(&t)) >= 0.5 * size
+}
+
 /// The control loop: approach the primitive's start, DMP set-point → compliant impedance
 /// law until rest, stall or the time limit, then approach `end` (the head node's pose).
 /// Allocates nothing.
@@ -526,6 +568,9 @@ pub(crate) fn replay(
         lin = FsFrame::initial(&chord, pin.as_ref());
     }
     let t_replay = tr.t;
+    let replay_start = tr.m.pose;
+    let mut probing =
+        probe == Probe::None || config.probe_after_m == 0.0 || holds(probe, &tr.m, &config.probe);
     let mut progress_ref = tr.m.pose;
     let mut progress_t = tr.t;
     let end = loop {
@@ -565,8 +610,14 @@ pub(crate) fn replay(
                 desired.orientation = fix * desired.orientation;
             }
         }
+        probing = probing
+            || (m.pose.position_m - replay_start.position_m)
+                .norm()
+                .hypot(lever * m.pose.orientation.angle_to(&replay_start.orientation))
+                >= config.probe_after_m;
+        let probe_now = if probing { probe } else { Probe::None };
         let command = impedance_wrench(&lin, &ang, &gains, &m.pose, &m.twist, &desired) // Eqs. (7)–(8)
-            + probing_wrench(probe, &lin, &ang, config.space, &config.probe);
+            + probing_wrench(probe_now, &lin, &ang, config.space, &config.probe);
         tr.step(plant, &command, config.min_motion_m)?;
         let m = tr.m;
         let t = tr.t;

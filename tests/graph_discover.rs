@@ -594,41 +594,28 @@ fn missing_truth_places(world: &WorldDef, seed: u64, names: &[&str]) -> Vec<Stri
         .collect()
 }
 
-/// The H-pattern gearbox (Simonič 2024, Sec. 4.3): every gear and the push-down are found.
+/// The H-pattern gearbox (Simonič 2024, Sec. 4.3), its whole graph against its truth, nodes
+/// matched by position: every gear, the push-down and reverse behind it (11 nodes, 20
+/// edges), for four sensor-noise seeds.
+///
+/// Regression: reverse was never found. The first pass along the lane behind the push-down
+/// rose against the return spring to the lane's ceiling and met it 27° off its plane; the
+/// contact counted as head-on, which froze the tangent into the ceiling, and the pass
+/// ground along it and stalled 9 mm short of the reverse lane. Now a contact at a slant
+/// does not block a moving robot (`tangent.blocked_while_advancing_angle_rad`), a tangent
+/// near the H's plane is kept in it (`frame.plane_snap_rad`), the centring spring acts in the
+/// upper plane only, and a spring helping the motion is no contact.
 #[test]
-fn gearbox_gears_and_push_down_are_found() {
+fn gearbox_graph_matches_its_truth() {
     let (world, _) = resolve_world("gearbox").unwrap();
-    // p1, p2: gears 1, 2; p4, p5: gears 3, 4; p7: gear 5; p0, p6: the lane junctions; p8:
-    // the bottom of the push-down.
-    let missing = missing_truth_places(
-        &world,
-        1,
-        &["p0", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8"],
-    );
-    assert!(missing.is_empty(), "not found: {missing:?}");
+    for seed in 0..4 {
+        exact_slot_world(&world, seed);
+    }
 }
 
-/// Reverse lies behind the push-down, along −y at the bottom, held down against the return
-/// spring by the −z probe.
+/// Without the push-down probe (only ±n), the lane behind the push-down is not followed to
+/// its end and reverse is not found: the push-down probing wrench is what finds it.
 #[test]
-#[ignore = "open: the first pass along the lower lane (+x, +n) rises against the return \
-            spring to the lane's top wall, its tangent stays tilted into that wall (the \
-            contact counts as head-on, so only the probe's part of the chord is kept) and it \
-            stalls 9 mm short of the reverse lane, where the corner is placed; -y finds no \
-            motion from there. Trying the -z probe first (explore.probes [\"-z\", \"+n\", \"-n\"]) \
-            finds reverse with seeds 1 and 2 (all 11 nodes, 19 of 20 edges) but not 0 and 3, \
-            and slows shift-up learning (learn_task_cli: 2 of 4 runs converge in 20 episodes)"]
-fn gearbox_reverse_is_found() {
-    let (world, _) = resolve_world("gearbox").unwrap();
-    let missing = missing_truth_places(&world, 1, &["p9", "p10"]);
-    assert!(missing.is_empty(), "not found: {missing:?}");
-}
-
-/// Without the push-down probe (only ±n), the lower lane is not followed to its end and
-/// reverse is not found: the push-down probing wrench is what finds it.
-#[test]
-#[ignore = "meaningful once gearbox_reverse_is_found passes (with the world's probes reverse \
-            is not found either)"]
 fn gearbox_reverse_needs_the_push_down_probe() {
     let (mut world, _) = resolve_world("gearbox").unwrap();
     world.explore.probes.retain(|p| p.to_string() != "-z");
@@ -637,23 +624,30 @@ fn gearbox_reverse_needs_the_push_down_probe() {
     assert_eq!(missing, ["p10"], "reverse found without the -z probe");
 }
 
-/// The whole gearbox graph against its truth, nodes matched by position.
+/// How often the whole gearbox graph is found exactly, over 48 sensor-noise seeds: 46 of 48
+/// when measured (seed 25: a route replay into the reverse lane is lost; seed 28: a pass
+/// turned back in the neutral lane and left a place there).
 #[test]
-#[ignore = "open: reverse is not found (see gearbox_reverse_is_found); with the -z probe \
-            tried first, seeds 1 and 2 find all 11 nodes but miss the edge up from the bottom \
-            of the push-down (+z is not searched)"]
-fn gearbox_graph_matches_its_truth() {
+#[ignore = "a measurement: 48 discoveries of the gearbox, about 2 minutes"]
+fn gearbox_is_discovered_exactly_for_most_seeds() {
     let (world, _) = resolve_world("gearbox").unwrap();
-    for seed in [1, 2, 3] {
+    let mut failures = Vec::new();
+    for seed in 0..48 {
+        let mut sim = Sim::new(&world, seed);
+        if let Err(e) = Discoverer::new(config_for(&world)).unwrap().run(&mut sim) {
+            failures.push(format!("seed {seed}: {e}"));
+            continue;
+        }
         let c = compare_slot_world(&world, seed);
-        assert!(c.node_errors.is_empty(), "seed {seed}: {:?}", c.node_errors);
-        assert!(
-            c.missing.is_empty() && c.extra.is_empty(),
-            "seed {seed}: edges missing {:?}, extra {:?}",
-            c.missing,
-            c.extra
-        );
+        if !(c.node_errors.is_empty() && c.missing.is_empty() && c.extra.is_empty()) {
+            failures.push(format!(
+                "seed {seed}: {:?}, edges missing {:?}, extra {:?}",
+                c.node_errors, c.missing, c.extra
+            ));
+        }
     }
+    eprintln!("{} of 48 exact; {failures:#?}", 48 - failures.len());
+    assert!(failures.len() <= 2, "{failures:#?}");
 }
 
 /// The passes of discovery on one built-in world, with rotations (`WORLD=bayonet`, `SEED=1`),
@@ -769,6 +763,20 @@ struct SlotComparison {
     target_found: bool,
 }
 
+/// [`compare_slot_world`], asserting that the graph is the truth: every node, no edge missing
+/// or extra.
+fn exact_slot_world(world: &WorldDef, seed: u64) -> SlotComparison {
+    let c = compare_slot_world(world, seed);
+    assert!(c.node_errors.is_empty(), "seed {seed}: {:?}", c.node_errors);
+    assert!(
+        c.missing.is_empty() && c.extra.is_empty(),
+        "seed {seed}: edges missing {:?}, extra {:?}",
+        c.missing,
+        c.extra
+    );
+    c
+}
+
 fn compare_slot_world(world: &WorldDef, seed: u64) -> SlotComparison {
     let mut sim = Sim::new(world, seed);
     let d = Discoverer::new(config_for(world))
@@ -868,14 +876,7 @@ fn diagnose_slot_world_against_truth() {
 fn bayonet_push_turn_pull_and_the_dead_end_are_found() {
     let (world, _) = resolve_world("bayonet").unwrap();
     for seed in [1, 2, 3] {
-        let c = compare_slot_world(&world, seed);
-        assert!(c.node_errors.is_empty(), "seed {seed}: {:?}", c.node_errors);
-        assert!(
-            c.missing.is_empty() && c.extra.is_empty(),
-            "seed {seed}: edges missing {:?}, extra {:?}",
-            c.missing,
-            c.extra
-        );
+        let c = exact_slot_world(&world, seed);
         assert!(c.target_found, "seed {seed}: the goal signal was not seen");
         assert_eq!(c.map.len(), 5);
     }

@@ -1,6 +1,7 @@
 //! Edge execution through the controller: every edge of the discovered built-in maze graph,
 //! replayed as a CDMP set-point of the compliant impedance law, ends at the edge's head; the
-//! door opens by replay, and a press against its lock leads to the state blocked at the start.
+//! door opens by replay, its pull holding the handle down, and a press against its lock leads
+//! to the state blocked at the start.
 
 use contex::control::{CsfConfig, FollowSpace};
 use contex::dmp::DmpConfig;
@@ -9,8 +10,9 @@ use contex::graph::{
     TransitionOutcome, WorldEnv, WorldHash, WorldId,
 };
 use contex::learn::{bfs_path, ActionId, EdgeId as LearnEdgeId, Environment};
+use contex::math::Wrench;
 use contex::world::schema::{ConditionDef, MechanismDef, WorldDef};
-use contex::world::{resolve_world, Plant, Sim};
+use contex::world::{resolve_world, Measurement, Plant, PlantError, Sim};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -134,6 +136,75 @@ fn door_press_then_pull_by_replay_opens_the_unlocked_door() {
     assert!(last.unwrap().goal_signal, "the door is open");
 }
 
+/// A [`Sim`] that records the door handle's highest angle while the leaf is still within the
+/// latch's reach (leaf below 0.01 rad).
+struct HandleWatch {
+    sim: Sim,
+    highest_latched_rad: f64,
+}
+
+impl Plant for HandleWatch {
+    fn step(&mut self, command: &Wrench) -> Result<Measurement, PlantError> {
+        let m = self.sim.step(command)?;
+        let q = self.sim.true_state().joints;
+        if q[0] <= 0.01 {
+            self.highest_latched_rad = self.highest_latched_rad.max(q[1]);
+        }
+        Ok(m)
+    }
+    fn measurement(&self) -> Measurement {
+        self.sim.measurement()
+    }
+    fn control_period_s(&self) -> f64 {
+        self.sim.control_period_s()
+    }
+    fn reset(&mut self) -> Result<Measurement, PlantError> {
+        self.sim.reset()
+    }
+}
+
+/// The pull is found while the probe holds the handle down (`explore.pairs`: `+y` with
+/// `-z`), and replayed so: after the press the handle spring pushes back against the probe,
+/// which therefore holds the handle from the pull's first step, not only after the 4.5 mm
+/// that confirm a start (as a probe that opens a new way does; `ExecuteConfig::probe_after_m`).
+/// Let go for those 4.5 mm, the handle rose towards the latch's release angle (−0.4 rad)
+/// while the leaf was still within the latch's reach, a quarter of the margin lost. Press,
+/// then pull, over 8 noise seeds.
+#[test]
+fn the_door_pull_holds_the_handle_down_from_its_first_step() {
+    let (world, graph) = door_graph();
+    let exec = ExecuteConfig::from_csf(
+        &csf_config_for_world(&world),
+        world.explore.node_tolerance_m,
+    );
+    let view = graph.to_learn();
+    let path = bfs_path(&view.edges, view.start, view.targets[0])
+        .unwrap()
+        .unwrap();
+    let [press, pull] = path.edges[..] else {
+        panic!("press and pull: {path:?}");
+    };
+    for seed in 0..8 {
+        let mut plant = HandleWatch {
+            sim: Sim::new(&door(true), seed),
+            highest_latched_rad: f64::NEG_INFINITY,
+        };
+        plant.reset().unwrap();
+        let run = execute_edge(&mut plant, &graph, view.graph_edge(press).unwrap(), &exec).unwrap();
+        assert_eq!(run.outcome(), TransitionOutcome::Expected, "{run:?}");
+        plant.highest_latched_rad = f64::NEG_INFINITY;
+        let run = execute_edge(&mut plant, &graph, view.graph_edge(pull).unwrap(), &exec).unwrap();
+        assert!(run.goal_signal, "noise seed {seed}: {run:?}");
+        // The 7 N probe holds the handle at −0.495 rad against its spring (door.ron); let go
+        // for the first 4.5 mm, it rose to −0.479 rad in every seed (measured).
+        assert!(
+            plant.highest_latched_rad <= -0.49,
+            "noise seed {seed}: the handle rose to {} rad while the latch could close",
+            plant.highest_latched_rad
+        );
+    }
+}
+
 /// In a locked episode the press leaves the robot at rest, recognised as the start node
 /// again: the world environment hands out the state blocked at the start, with the start's
 /// actions, and the lift–rest–press–pull walk opens the door from there.
@@ -222,11 +293,6 @@ fn world_graph(
     (world, g, d)
 }
 
-/// Whether `p` lies in the gearbox's lower lane, behind the push-down (z below −10 mm).
-fn in_lower_lane(p: &contex::math::Pose) -> bool {
-    p.position_m.z < -0.01
-}
-
 /// Regression (issue: shift-up never succeeded in the world): the edges from the 1/2 junction
 /// into gears 1 and 2 stalled at the lane mouth, because discovery placed the junction where
 /// its passes turned, at the mouth's inner corner, 0.5 mm outside the 8 mm lanes, and cut the
@@ -235,14 +301,17 @@ fn in_lower_lane(p: &contex::math::Pose) -> bool {
 /// after the fewest replayed edges from the start, ends at its head — for four discovery
 /// seeds and four sensor-noise seeds each.
 ///
-/// Left out: the edges along the lower lane behind the push-down (both ends below z = −10 mm):
-/// replayed compliant across their path and without the −z probe (a frame probe found them),
-/// they are lifted back up the push-down by its return spring and stall there (see
-/// `gearbox_reverse_is_found` in `tests/graph_discover.rs`).
+/// Also the edges behind the push-down (down it, along the lane behind it, into reverse and
+/// back), found with the push-down probe and replayed with it, which holds the lever down
+/// against the return spring; the probe joins a replay only after its first 4.5 mm, as in
+/// an exploring pass (`ExecuteConfig::probe_after_m`): from the first step, it pressed the
+/// lever down the push-down from the 5-lane junction instead of into 5th gear or back
+/// along the neutral lane.
 #[test]
 fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
     let gear_1 = contex::math::Vec3::new(-0.04, 0.05, 0.0);
     let gear_2 = contex::math::Vec3::new(-0.04, -0.05, 0.0);
+    let reverse = contex::math::Vec3::new(0.08, -0.05, -0.02);
     for discovery_seed in 0..4 {
         let (world, graph, _) = gearbox_graph(discovery_seed);
         let view = graph.to_learn();
@@ -252,14 +321,9 @@ fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
         );
         let pose = |n| graph.node(n).unwrap().state.pose;
         let near = |n, p: &contex::math::Vec3| (pose(n).position_m - p).norm() < 0.015;
-        let checked: Vec<usize> = (0..view.edges.edges().len())
-            .filter(|&j| {
-                let id = view.graph_edge(LearnEdgeId(j as u32)).unwrap();
-                let (a, b) = graph.endpoints(id).unwrap();
-                !(in_lower_lane(&pose(a)) && in_lower_lane(&pose(b)))
-            })
-            .collect();
-        // The edges that broke: from the 1/2 junction into gear 1 and into gear 2.
+        let checked: Vec<usize> = (0..view.edges.edges().len()).collect();
+        // The edges that broke: from the 1/2 junction into gear 1 and into gear 2; and the
+        // way into reverse.
         for gear in [&gear_1, &gear_2] {
             assert!(
                 checked.iter().any(|&j| {
@@ -271,10 +335,8 @@ fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
             );
         }
         assert!(
-            graph.edge_count() - checked.len() <= 3,
-            "discovery seed {discovery_seed}: {} of {} edges in the lower lane",
-            graph.edge_count() - checked.len(),
-            graph.edge_count()
+            graph.edges().any(|(_, _, b, _)| near(b, &reverse)),
+            "discovery seed {discovery_seed}: no edge into reverse"
         );
         for seed in 11..15 {
             let mut sim = Sim::new(&world, seed);

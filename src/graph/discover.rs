@@ -131,7 +131,8 @@ impl Default for DiscoveryConfig {
 }
 
 /// The CSF configuration a world suggests: its pinned binormal, the followed space from its
-/// slot coordinates, and a compliant wrist for a held joint chain.
+/// slot coordinates, how springs in a slot count against blocking, and a compliant wrist for a
+/// held joint chain.
 pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig {
     let mut cfg = CsfConfig::default();
     cfg.frame.pin_binormal = world.explore.pinned_binormal;
@@ -155,11 +156,21 @@ pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig
                 cfg.frame.plane = Some([along(t), along(r)]);
             }
             cfg.impedance.lever_scaled_rotation = true;
-            // A bayonet's spring pushes it out all the way in, head-on against every push
-            // inwards: while the robot moves, that is no wall. (Not on the gearbox's 3-D lanes:
-            // there the creep into the return spring at a lane's end counted as moving, and
-            // the pass traced round the end instead of stalling.)
-            cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
+        }
+        // Springs along the way resist a motion that goes on: while the robot moves, that is
+        // no wall. A bayonet's spring pushes it out all the way in, head-on against every
+        // push inwards. On a gear lever's 3-D lanes a contact within 45° of head-on still
+        // blocks while the robot moves (the creep into the return spring at a lane's end
+        // counted as moving, and the pass traced round the end instead of stalling), and one
+        // met at a slant does not: the lane's ceiling, met 27° off its plane after the return
+        // spring lifted the lever, had frozen the tangent into it, and the pass ground along
+        // the ceiling and stalled 9 mm short of the reverse lane.
+        cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
+        if cfg.space == crate::control::FollowSpace::Translation && !slot.springs.is_empty() {
+            cfg.tangent.blocked_while_advancing_angle_rad = std::f64::consts::FRAC_PI_4;
+            // The return spring lifts the lever while it moves along the lane behind the
+            // push-down: a tangent within 45° of the plane of a pinned binormal is kept in it.
+            cfg.frame.plane_snap_rad = std::f64::consts::FRAC_PI_4;
         }
         // A return spring in the slot (a gear lever's push-down) resists the whole way: a start
         // that keeps moving is a start.
@@ -747,6 +758,26 @@ const START_MAX_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_4;
 /// impossible from the node until a pass arrives there along it ([`Run::reopen_reverse`]).
 fn leaves_along(moved: &Vec3, heading: &Vec3) -> bool {
     moved.dot(heading) >= START_MAX_ANGLE_RAD.cos() * moved.norm()
+}
+
+/// The motion that [`leaves_along`] compares with a search direction `heading` in planar
+/// following (pinned binormal `pin`): for a direction in the plane only the part of `moved`
+/// in the plane, because motion along the pin is no sideways slide into a neighbouring
+/// corridor (a gear lever's return spring lifts it while it moves along the lane behind the
+/// push-down); for a direction along the pin all of it (a start up from a lane's floor that
+/// crosses the lane's height and goes on along the lane has found no way up).
+fn planar_motion(moved: &Vec3, heading: &Vec3, pin: &Vec3) -> Vec3 {
+    if heading.dot(pin).abs() < 0.5 {
+        moved - pin * moved.dot(pin)
+    } else {
+        *moved
+    }
+}
+
+/// The unit translational axis of a pinned binormal, if it is a translation.
+fn pinned_axis(pin: Option<Direction>) -> Option<Vec3> {
+    pin.filter(|d| !d.coord.is_rotation())
+        .map(|d| d.linear_angular().0)
 }
 
 /// The way a pass arrived where it ended: the unit chord from its last sample at least
@@ -1574,9 +1605,10 @@ impl<'a> Run<'a> {
             let target_pose = self.d.places[target].pose;
             let mut restart = self.corridor_start_at(&from_pose, direction);
             let (heading, _) = direction.linear_angular();
+            let pin = pinned_axis(self.cfg.csf.frame.pin_binormal);
             let check_heading = self.cfg.strategy == Strategy::WallFollow
-                && self.cfg.csf.frame.pin_binormal.is_some()
-                && !direction.coord.is_rotation();
+                && !direction.coord.is_rotation()
+                && pin.is_some();
             loop {
                 let start_pose = plant.measurement().pose;
                 let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
@@ -1587,8 +1619,9 @@ impl<'a> Run<'a> {
                 // Whether the replay got a node tolerance away from its start.
                 let mut went = false;
                 let (reason, stop, ..) = self.pass(plant, direction, probe, |_, s, _| {
-                    if !heading_checked {
+                    if let (false, Some(b)) = (heading_checked, pin) {
                         let moved = s.pose.position_m - start_pose.position_m;
+                        let moved = planar_motion(&moved, &heading, &b);
                         if moved.norm() > 0.5 * tol {
                             heading_checked = true;
                             if !leaves_along(&moved, &heading) {
@@ -1736,8 +1769,9 @@ impl<'a> Run<'a> {
         // The earlier passes followed at the previous and at this sample, with their sense.
         let mut followed_before: Vec<(u32, bool)> = Vec::with_capacity(16);
         let mut followed_now: Vec<(u32, bool)> = Vec::with_capacity(16);
-        let planar = self.cfg.csf.frame.pin_binormal.is_some();
+        let pin = pinned_axis(self.cfg.csf.frame.pin_binormal);
         let (heading, _) = direction.linear_angular();
+        let planar = pin.is_some();
         // The first sample's position while the heading is still to be checked.
         let mut heading_from: Option<Vec3> = None;
         // Stop-and-probe steps end anywhere along a corridor, not at its junctions: a step
@@ -1764,9 +1798,10 @@ impl<'a> Run<'a> {
                 run.index.near(pose, tol_m, lever) || own.near(pose, tol_m, lever)
             };
             let on_path = near_any(&s.pose, path_tol);
-            if !heading_checked {
+            if let (false, Some(b)) = (heading_checked, pin) {
                 let from = *heading_from.get_or_insert(s.pose.position_m);
                 let moved = s.pose.position_m - from;
+                let moved = planar_motion(&moved, &heading, &b);
                 if moved.norm() > 0.5 * tol {
                     heading_checked = true;
                     if !leaves_along(&moved, &heading) {

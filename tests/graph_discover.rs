@@ -628,7 +628,7 @@ fn gearbox_reverse_needs_the_push_down_probe() {
 /// when measured (seed 25: a route replay into the reverse lane is lost; seed 28: a pass
 /// turned back in the neutral lane and left a place there).
 #[test]
-#[ignore = "a measurement: 48 discoveries of the gearbox, about 2 minutes"]
+#[ignore = "a measurement: 48 discoveries of the gearbox, about 30 s"]
 fn gearbox_is_discovered_exactly_for_most_seeds() {
     let (world, _) = resolve_world("gearbox").unwrap();
     let mut failures = Vec::new();

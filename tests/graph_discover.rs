@@ -114,15 +114,102 @@ fn wall_following_takes_less_robot_time_than_stop_and_probe() {
     };
     let wall = run(contex::graph::Strategy::WallFollow);
     let probe = run(contex::graph::Strategy::StopAndProbe);
-    // Measured 384 s vs 233 s (1.65×) at this seed, 1.69× at seed 0 (257 s vs 179 s, 1.44×,
-    // before starts beside a node's place were tried, which costs both strategies robot time
-    // for every direction that finds no motion); the paper reports ≈ 10× against its
-    // stop-and-probe (see the discovery issue). The bar was 1.5× until route replays stopped
-    // getting lost, which made stop-and-probe itself faster.
+    // Measured 432 s vs 233 s (1.85×) at this seed, 1.81× at seed 0, 1.88× and 1.90× on the
+    // generated 5x5 and 10x10 mazes of seed 7 (1.65× here before stop-and-probe steps that
+    // stalled short of a corridor's end got places of their own; 1.44× before starts beside
+    // a node's place were tried, which costs both strategies robot time for every direction
+    // that finds no motion); the paper reports ≈ 10× against its stop-and-probe.
     assert!(
-        probe > 1.4 * wall,
+        probe > 1.5 * wall,
         "stop-and-probe {probe:.0} s vs wall-following {wall:.0} s"
     );
+}
+
+/// Stop-and-probe on generated perfect mazes reaches the goal (a target node) and covers the
+/// maze: a place within the node tolerance of every ground-truth node, and every corridor gone
+/// along (each point of every ground-truth edge within a path tolerance of a recorded pass).
+/// It used to stop early: a step that ended a few mm short of a corner slid along its
+/// corridor when sent into the turn and counted as examined, and one that ended less than a
+/// node tolerance short of a corridor's end found its stall merged with its own place and the
+/// direction impossible (measured: 17 of 24 places on the 6x6 maze of seed 7, no target on the
+/// 4x4 of seed 7).
+#[test]
+fn stop_and_probe_reaches_the_goal_and_covers_generated_perfect_mazes() {
+    for (size, seed) in [(4, 1), (4, 7), (6, 1), (6, 7)] {
+        let world = generate_maze(&MazeSpec {
+            cols: size,
+            rows: size,
+            seed,
+            loops: 0.0,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        let mut cfg = config_for(&world);
+        cfg.strategy = contex::graph::Strategy::StopAndProbe;
+        let (tol, path_tol) = (cfg.node_tolerance_m, cfg.path_tolerance_m);
+        let mut sim = Sim::new(&world, seed);
+        let d = Discoverer::new(cfg)
+            .unwrap()
+            .run(&mut sim)
+            .unwrap_or_else(|e| panic!("{size}x{size} seed {seed}: {e}"));
+        let id = WorldId {
+            name: world.name.clone(),
+            hash: WorldHash::of_ron_text(""),
+        };
+        let g = d
+            .to_task_graph(id, &DmpConfig::with_basis(10), false)
+            .unwrap();
+        assert_task_graph_consistent(&g);
+        let targets = g
+            .summary()
+            .nodes
+            .iter()
+            .filter(|n| n.kind == contex::spec::NodeKind::Target)
+            .count();
+        assert!(
+            targets > 0,
+            "{size}x{size} seed {seed}: no target among {} nodes",
+            d.nodes.len()
+        );
+        let truth = ground_truth(&world);
+        let at = |p: [f64; 3]| contex::math::Vec3::new(p[0], p[1], p[2]);
+        for n in &truth.nodes {
+            let p = at(n.position_m);
+            let near = d
+                .places
+                .iter()
+                .any(|q| (q.pose.position_m - p).norm() < tol);
+            assert!(
+                near,
+                "{size}x{size} seed {seed}: no place at truth node {p:?}"
+            );
+        }
+        let mut missed = Vec::new();
+        for e in &truth.edges {
+            // Ground-truth edges of a grid maze are straight: its corners are nodes.
+            let (a, b) = (
+                at(truth.nodes[e.from].position_m),
+                at(truth.nodes[e.to].position_m),
+            );
+            for k in 0..=20 {
+                let p = a + (b - a) * (k as f64 / 20.0);
+                let covered = d
+                    .passes
+                    .iter()
+                    .flat_map(|pass| &pass.poses)
+                    .any(|(_, q)| (q.position_m - p).norm() < path_tol);
+                if !covered {
+                    missed.push(p);
+                }
+            }
+        }
+        assert!(
+            missed.is_empty(),
+            "{size}x{size} seed {seed}: {} points of the truth's edges never visited, e.g. {:?}",
+            missed.len(),
+            missed.first()
+        );
+    }
 }
 
 #[test]

@@ -20,7 +20,8 @@
 //! place of the route, so the robot arrives with the same history. Only [`Plant`] is used.
 //!
 //! **Stop-and-probe** (the earlier strategy, for comparison): every pass advances at most
-//! `probe_step_m` and then stops, so that the next pass probes all directions from there.
+//! `probe_step_m` and then stops, so that the next pass probes all directions from there; a
+//! step that stalls sooner, even less than a node tolerance on, ends at a place of its own.
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -1239,6 +1240,23 @@ impl<'a> Run<'a> {
         self.d.places.len() - 1
     }
 
+    /// The place where a short stop-and-probe step stalled (see `short_step` in
+    /// [`Run::explore_pair`]): a place of its own even within the node tolerance of the place
+    /// `from` it set out from, else the place there as [`Run::place_at`] finds it.
+    fn step_end_place(&mut self, pose: &Pose, goal: bool, from: usize) -> usize {
+        match self.find_place(pose) {
+            Some(i) if i != from => self.place_at(pose, goal),
+            _ => {
+                self.d.places.push(Place {
+                    pose: *pose,
+                    goal,
+                    centred: [false; 3],
+                });
+                self.d.places.len() - 1
+            }
+        }
+    }
+
     /// The node for arriving at `place` from node `from`: its history is `from`'s place
     /// followed by `from`'s history, cut to κ.
     fn node_at(
@@ -1611,7 +1629,16 @@ impl<'a> Run<'a> {
                 && pin.is_some();
             loop {
                 let start_pose = plant.measurement().pose;
-                let mut left = pose_distance(&start_pose, &target_pose, lever) >= tol;
+                // A short stop-and-probe step (`short_step` in `explore_pair`) ends at a place
+                // of its own less than a node tolerance from its start, and its replay arrives
+                // there without having got a node tolerance away first: one that went round
+                // the corner the step stalled in had run on to the next wall and was lost
+                // (measured: the 7x7 perfect maze of seed 13, 0.2 m from the corner at
+                // (0.55, 0.35)).
+                let to_target_m = pose_distance(&start_pose, &target_pose, lever);
+                let mut left = to_target_m >= tol
+                    || (self.cfg.strategy == Strategy::StopAndProbe
+                        && to_target_m > self.cfg.path_tolerance_m);
                 let mut approach = Approach::NONE;
                 // As an exploring pass (see `leaves_along`): a replay that slid sideways
                 // out of its start is as lost as one that was blocked there.
@@ -1774,10 +1801,14 @@ impl<'a> Run<'a> {
         let planar = pin.is_some();
         // The first sample's position while the heading is still to be checked.
         let mut heading_from: Option<Vec3> = None;
-        // Stop-and-probe steps end anywhere along a corridor, not at its junctions: a step
-        // place beside an opening has no corridor start to try instead, and a step that
-        // slides along is how that search gets past it.
-        let mut heading_checked = !planar || direction.coord.is_rotation() || stop_and_probe;
+        // Stop-and-probe steps are checked as well: a step that ended a few mm short of a
+        // corner, beside the opening of the corridor that turns off there, slid along its
+        // corridor away from the opening when sent into it (the opening's rim deflects it),
+        // and a direction that slid was taken as examined, so the starts beside the place
+        // were never tried and everything behind the corner stayed unexplored (measured: the
+        // 5x5 perfect maze of seed 7, 13 of 18 places, from a step place 2.4 mm beside the
+        // +y opening at (0.35, 0.15)).
+        let mut heading_checked = !planar || direction.coord.is_rotation();
         // The sample at which the pass came back onto its own path, if that ended it.
         let mut looped_at: Option<usize> = None;
         let (reason, stop, samples, _goal) = self.pass(plant, direction, probe, |run, s, i| {
@@ -1917,7 +1948,30 @@ impl<'a> Run<'a> {
             self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);
             return Ok(PairStatus::Impossible);
         }
-        if reason == StopReason::NotPossible || !left {
+        // A stop-and-probe step ends anywhere along a corridor, so the next one can stall
+        // against the corridor's end less than a node tolerance on. The rule above, made for
+        // wall-following (whose places are where passes stalled, so that a few mm more is a
+        // latch's give), took that as no motion, and the stall merged with the step's own
+        // place: the corner was never reached, the ways on from it were tried from the place
+        // short of it, where they are walls, and everything behind it stayed unexplored
+        // (measured: the 6x6 perfect maze of seed 7, 17 of 24 places). A step that went more
+        // than a path tolerance (more than a groove's width) along its direction and stalled
+        // found that corridor's end: a place of its own there ([`Run::step_end_place`]).
+        let short_step = stop_and_probe
+            && !left
+            && reason == StopReason::Stalled
+            && stop == ObserverStop::None
+            && samples.last().is_some_and(|s| {
+                let moved = s.pose.position_m - start_pose.position_m;
+                let along = match pin {
+                    Some(b) if !direction.coord.is_rotation() => {
+                        leaves_along(&planar_motion(&moved, &heading, &b), &heading)
+                    }
+                    _ => true,
+                };
+                along && pose_distance(&s.pose, &start_pose, lever) > path_tol
+            });
+        if reason == StopReason::NotPossible || !(left || short_step) {
             let at = plant.measurement().pose;
             self.here = (pose_distance(&at, &start_pose, lever) <= tol).then_some(node);
             return Ok(PairStatus::Impossible);
@@ -1959,7 +2013,9 @@ impl<'a> Run<'a> {
                 };
                 self.place_at(&pose, false)
             }
-            ObserverStop::Step(i) => self.place_at(&samples[i].pose, false),
+            // The step stopped the robot there: the goal signal now is the signal at its end.
+            ObserverStop::Step(i) => self.place_at(&samples[i].pose, m.goal_reached),
+            _ if short_step => self.step_end_place(&m.pose, m.goal_reached, start_place),
             _ => self.place_at(&m.pose, m.goal_reached),
         };
         let pass_id = self.d.passes.len() as u32;

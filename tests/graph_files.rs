@@ -78,6 +78,34 @@ fn dot_colours_nodes_as_the_paper_does() {
     assert!(dot.contains("pos=\""));
 }
 
+/// Height is drawn as a receding axis: a place 0.02 m below the start (a gear lever's
+/// push-down) is drawn 0.02·cos 45° m down and to the left of it, 0.2828 in at 20 in/m,
+/// instead of on top of it.
+#[test]
+fn dot_draws_a_place_below_another_beside_it() {
+    let mut g = TaskGraph::new(
+        contex::graph::GraphConfig {
+            world: contex::graph::WorldId {
+                name: "push-down".into(),
+                hash: contex::graph::WorldHash(1),
+            },
+            kappa: 0,
+            lever_m: 0.05,
+        },
+        NodeState::at(Pose::IDENTITY),
+        SearchTable::default(),
+    )
+    .unwrap();
+    g.add_node(
+        NodeState::at(Pose::from_position(Vec3::new(0.0, 0.0, -0.02))),
+        SearchTable::default(),
+    )
+    .unwrap();
+    let dot = g.to_dot(&DotConfig::default());
+    assert!(dot.contains("pos=\"0.0000,0.0000!\""), "{dot}");
+    assert!(dot.contains("pos=\"-0.2828,-0.2828!\""), "{dot}");
+}
+
 fn load_err(text: &str) -> GraphError {
     TaskGraph::from_ron(text, "g.ron").unwrap_err()
 }

@@ -2,10 +2,14 @@
 //!
 //! Nodes are pinned at their world x–y position (`pos="x,y!"`, in inches, scaled by
 //! [`DotConfig::inches_per_m`]) and the graph asks for the `neato` layout, so
-//! `dot -Tsvg graph.dot` draws the maze as it lies. Edges carry the search direction and
-//! probing wrench that found them and their length; `splines=curved` bends the two
-//! directions of a tube apart so their labels do not sit on each other. (`overlap=false`
-//! is deliberately absent: it makes neato rescale the pinned positions.)
+//! `dot -Tsvg graph.dot` draws the maze as it lies. Height is drawn as a receding axis at
+//! full scale (a cavalier projection): z moves a node by z·(cos 45°, sin 45°), so a place
+//! below another (the bottom of a gear lever's push-down, a door handle pressed down) is
+//! drawn below and to the left of it rather than hidden behind it; nodes in the plane z = 0
+//! lie where they are. Edges carry the search direction and probing wrench that found them
+//! and their length; `splines=curved` bends the two directions of a tube apart so their
+//! labels do not sit on each other. (`overlap=false` is deliberately absent: it makes neato
+//! rescale the pinned positions.)
 
 use std::fmt::Write;
 
@@ -68,7 +72,9 @@ impl TaskGraph {
             "    edge [fontname=\"Helvetica\", fontsize=7, arrowsize=0.6];"
         );
         for (id, n) in self.nodes() {
-            let p = n.state.pose.position_m * config.inches_per_m;
+            let p = n.state.pose.position_m;
+            let p = (p.xy() + nalgebra::Vector2::repeat(p.z * std::f64::consts::FRAC_1_SQRT_2))
+                * config.inches_per_m;
             let _ = writeln!(
                 s,
                 "    n{} [label=\"{}\", fillcolor={}, pos=\"{:.4},{:.4}!\", tooltip={}];",

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 
 use contex::dmp::DmpConfig;
 use contex::graph::{
-    assert_task_graph_consistent, Discoverer, DiscoveryConfig, WorldHash, WorldId,
+    assert_task_graph_consistent, Discoverer, DiscoveryConfig, TaskGraph, WorldHash, WorldId,
 };
 use contex::world::schema::WorldDef;
 use contex::world::truth::ground_truth;
@@ -18,8 +18,13 @@ fn config_for(world: &WorldDef) -> DiscoveryConfig {
 }
 
 /// Discover `world` and compare with its ground truth; `Err` says what differs.
-fn discover_and_compare(world: &WorldDef, seed: u64) -> Result<(usize, f64), String> {
-    let cfg = config_for(world);
+/// Discover `world` with `cfg` at sensor-noise `seed`, and its task graph (10 basis
+/// functions), checked for consistency; `Err` if discovery or fitting failed.
+fn discover_graph(
+    world: &WorldDef,
+    cfg: DiscoveryConfig,
+    seed: u64,
+) -> Result<(contex::graph::Discovery, TaskGraph), String> {
     let mut sim = Sim::new(world, seed);
     let d = Discoverer::new(cfg)
         .unwrap()
@@ -33,6 +38,11 @@ fn discover_and_compare(world: &WorldDef, seed: u64) -> Result<(usize, f64), Str
         .to_task_graph(id, &DmpConfig::with_basis(10), false)
         .map_err(|e| e.to_string())?;
     assert_task_graph_consistent(&g);
+    Ok((d, g))
+}
+
+fn discover_and_compare(world: &WorldDef, seed: u64) -> Result<(usize, f64), String> {
+    let (d, g) = discover_graph(world, config_for(world), seed)?;
     let truth = ground_truth(world);
     let tol = world.explore.node_tolerance_m;
     let s = g.summary();
@@ -147,19 +157,8 @@ fn stop_and_probe_reaches_the_goal_and_covers_generated_perfect_mazes() {
         let mut cfg = config_for(&world);
         cfg.strategy = contex::graph::Strategy::StopAndProbe;
         let (tol, path_tol) = (cfg.node_tolerance_m, cfg.path_tolerance_m);
-        let mut sim = Sim::new(&world, seed);
-        let d = Discoverer::new(cfg)
-            .unwrap()
-            .run(&mut sim)
+        let (d, g) = discover_graph(&world, cfg, seed)
             .unwrap_or_else(|e| panic!("{size}x{size} seed {seed}: {e}"));
-        let id = WorldId {
-            name: world.name.clone(),
-            hash: WorldHash::of_ron_text(""),
-        };
-        let g = d
-            .to_task_graph(id, &DmpConfig::with_basis(10), false)
-            .unwrap();
-        assert_task_graph_consistent(&g);
         let targets = g
             .summary()
             .nodes
@@ -865,19 +864,7 @@ fn exact_slot_world(world: &WorldDef, seed: u64) -> SlotComparison {
 }
 
 fn compare_slot_world(world: &WorldDef, seed: u64) -> SlotComparison {
-    let mut sim = Sim::new(world, seed);
-    let d = Discoverer::new(config_for(world))
-        .unwrap()
-        .run(&mut sim)
-        .unwrap();
-    let id = WorldId {
-        name: world.name.clone(),
-        hash: WorldHash::of_ron_text(""),
-    };
-    let g = d
-        .to_task_graph(id, &DmpConfig::with_basis(10), false)
-        .unwrap();
-    assert_task_graph_consistent(&g);
+    let (d, g) = discover_graph(world, config_for(world), seed).unwrap();
     let summary = g.summary();
     let truth = ground_truth(world);
     let tol = world.explore.node_tolerance_m;

@@ -83,19 +83,7 @@ fn dot_colours_nodes_as_the_paper_does() {
 /// instead of on top of it.
 #[test]
 fn dot_draws_a_place_below_another_beside_it() {
-    let mut g = TaskGraph::new(
-        contex::graph::GraphConfig {
-            world: contex::graph::WorldId {
-                name: "push-down".into(),
-                hash: contex::graph::WorldHash(1),
-            },
-            kappa: 0,
-            lever_m: 0.05,
-        },
-        NodeState::at(Pose::IDENTITY),
-        SearchTable::default(),
-    )
-    .unwrap();
+    let mut g = graph_at_the_origin("push-down");
     g.add_node(
         NodeState::at(Pose::from_position(Vec3::new(0.0, 0.0, -0.02))),
         SearchTable::default(),
@@ -110,12 +98,12 @@ fn load_err(text: &str) -> GraphError {
     TaskGraph::from_ron(text, "g.ron").unwrap_err()
 }
 
-fn small_text() -> String {
-    // Two nodes, one edge each way; compact enough to edit by string replacement.
-    let mut g = TaskGraph::new(
+/// A κ = 0 graph of world `name` with its start node at the origin and nothing else.
+fn graph_at_the_origin(name: &str) -> TaskGraph {
+    TaskGraph::new(
         contex::graph::GraphConfig {
             world: contex::graph::WorldId {
-                name: "tube".into(),
+                name: name.into(),
                 hash: contex::graph::WorldHash(1),
             },
             kappa: 0,
@@ -124,7 +112,12 @@ fn small_text() -> String {
         NodeState::at(Pose::IDENTITY),
         SearchTable::default(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+fn small_text() -> String {
+    // Two nodes, one edge each way; compact enough to edit by string replacement.
+    let mut g = graph_at_the_origin("tube");
     let b = Pose::from_position(Vec3::new(0.2, 0.0, 0.0));
     let end = g
         .add_node(NodeState::at(b), SearchTable::default())

@@ -610,11 +610,7 @@ pub(crate) fn replay(
                 desired.orientation = fix * desired.orientation;
             }
         }
-        probing = probing
-            || (m.pose.position_m - replay_start.position_m)
-                .norm()
-                .hypot(lever * m.pose.orientation.angle_to(&replay_start.orientation))
-                >= config.probe_after_m;
+        probing = probing || pose_distance_m(&m.pose, &replay_start, lever) >= config.probe_after_m;
         let probe_now = if probing { probe } else { Probe::None };
         let command = impedance_wrench(&lin, &ang, &gains, &m.pose, &m.twist, &desired) // Eqs. (7)–(8)
             + probing_wrench(probe_now, &lin, &ang, config.space, &config.probe);

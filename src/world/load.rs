@@ -1140,17 +1140,7 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
 
     for (i, sp) in slot.springs.iter().enumerate() {
         let f = format!("{SLOT}.springs[{i}]");
-        for (name, c) in [("coord", sp.coord), ("band_coord", sp.band_coord)] {
-            if c >= k {
-                return Err(problem(
-                    format!("{f}.{name}"),
-                    format!(
-                        "slot coordinate index {c} is out of range (expected 0 to {})",
-                        k - 1
-                    ),
-                ));
-            }
-        }
+        slot_coord(&format!("{f}.coord"), sp.coord, k)?;
         finite(
             &format!("{f}.rest"),
             sp.rest,
@@ -1161,41 +1151,55 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
             sp.stiffness_n_per_m,
             "a stiffness in N/m",
         )?;
-        finite(
-            &format!("{f}.band_centre"),
-            sp.band_centre,
-            "a slot coordinate in m or rad",
-        )?;
-        positive(
-            &format!("{f}.band_half_width"),
-            sp.band_half_width,
-            "a half-width in m or rad",
+        band(
+            [&f, "band_coord", "band_centre", "band_half_width"],
+            (sp.band_coord, sp.band_centre, sp.band_half_width),
+            k,
         )?;
         for (j, b) in sp.also_within.iter().enumerate() {
-            let g = format!("{f}.also_within[{j}]");
-            if b.coord >= k {
-                return Err(problem(
-                    format!("{g}.coord"),
-                    format!(
-                        "slot coordinate index {} is out of range (expected 0 to {})",
-                        b.coord,
-                        k - 1
-                    ),
-                ));
-            }
-            finite(
-                &format!("{g}.centre"),
-                b.centre,
-                "a slot coordinate in m or rad",
-            )?;
-            positive(
-                &format!("{g}.half_width"),
-                b.half_width,
-                "a half-width in m or rad",
+            band(
+                [
+                    &format!("{f}.also_within[{j}]"),
+                    "coord",
+                    "centre",
+                    "half_width",
+                ],
+                (b.coord, b.centre, b.half_width),
+                k,
             )?;
         }
     }
     Ok(())
+}
+
+/// A slot coordinate index below the slot's `k` coordinates.
+fn slot_coord(field: &str, c: usize, k: usize) -> Check {
+    if c < k {
+        return Ok(());
+    }
+    Err(problem(
+        field,
+        format!(
+            "slot coordinate index {c} is out of range (expected 0 to {})",
+            k - 1
+        ),
+    ))
+}
+
+/// A spring's band: `(coord, centre, half_width)` under `[prefix, and the three field names]`.
+fn band(names: [&str; 4], (coord, centre, half_width): (usize, f64, f64), k: usize) -> Check {
+    let [prefix, c, m, w] = names;
+    slot_coord(&format!("{prefix}.{c}"), coord, k)?;
+    finite(
+        &format!("{prefix}.{m}"),
+        centre,
+        "a slot coordinate in m or rad",
+    )?;
+    positive(
+        &format!("{prefix}.{w}"),
+        half_width,
+        "a half-width in m or rad",
+    )
 }
 
 /// Every tube must be reachable from the start's tube through shared points.

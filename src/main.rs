@@ -13,7 +13,12 @@ fn main() -> ExitCode {
         Err(e) => {
             // One line: what went wrong and where, with its causes.
             eprintln!("contex: {e:#}");
-            ExitCode::FAILURE
+            if e.downcast_ref::<cli::explore::NoGoal>().is_some() {
+                // Documented in README.md: the task ran, but its graph has no target.
+                ExitCode::from(3)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

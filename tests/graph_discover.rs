@@ -42,7 +42,25 @@ fn discover_graph(
 }
 
 fn discover_and_compare(world: &WorldDef, seed: u64) -> Result<(usize, f64), String> {
-    let (d, g) = discover_graph(world, config_for(world), seed)?;
+    discover_and_compare_with(world, config_for(world), seed)
+        .map(|d| (d.stats.passes, d.stats.robot_time_s))
+}
+
+/// The tour's configuration for `world`.
+fn tour_config(world: &WorldDef) -> DiscoveryConfig {
+    DiscoveryConfig {
+        strategy: contex::graph::Strategy::Tour,
+        ..config_for(world)
+    }
+}
+
+/// Discover `world` with `cfg` and compare with its ground truth.
+fn discover_and_compare_with(
+    world: &WorldDef,
+    cfg: DiscoveryConfig,
+    seed: u64,
+) -> Result<contex::graph::Discovery, String> {
+    let (d, g) = discover_graph(world, cfg, seed)?;
     let truth = ground_truth(world);
     let tol = world.explore.node_tolerance_m;
     let s = g.summary();
@@ -97,7 +115,49 @@ fn discover_and_compare(world: &WorldDef, seed: u64) -> Result<(usize, f64), Str
             expected.difference(&found).collect::<Vec<_>>()
         ));
     }
-    Ok((d.stats.passes, d.stats.robot_time_s))
+    Ok(d)
+}
+
+/// The robot time of one hand-on-wall tour of a slot world at the controller's speed: every
+/// corridor of the ground truth travelled once each way.
+fn tour_bound_s(world: &WorldDef) -> f64 {
+    let metres: f64 = ground_truth(world).edges.iter().map(|e| e.length_m).sum();
+    metres / DiscoveryConfig::default().csf.setpoint.speed_m_per_s
+}
+
+/// The tour (Algorithm 1 as iterations) finds the built-in maze exactly in one iteration, a
+/// hand on the wall all the way round, in less robot time than two such tours.
+#[test]
+fn the_tour_finds_the_built_in_maze_in_one_iteration() {
+    let (world, _) = resolve_world("maze").unwrap();
+    let bound = tour_bound_s(&world);
+    for seed in [0, 1, 2] {
+        let d = discover_and_compare_with(&world, tour_config(&world), seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(d.stats.iterations, 1, "seed {seed}");
+        assert!(
+            d.stats.robot_time_s < 2.0 * bound,
+            "seed {seed}: {:.1} s against a tour of {bound:.1} s",
+            d.stats.robot_time_s
+        );
+    }
+}
+
+/// Prints the tour's result on the built-in maze (seeds 0-4).
+#[test]
+#[ignore = "a measurement"]
+fn tour_measure_maze() {
+    let name = std::env::var("WORLD").unwrap_or("maze".into());
+    let (world, _) = resolve_world(&name).unwrap();
+    for seed in 0..5 {
+        match discover_and_compare_with(&world, tour_config(&world), seed) {
+            Ok(d) => println!(
+                "seed {seed}: exact, {} iterations, {} passes, {} rest probes, {:.1} s robot time, play {:.4} m",
+                d.stats.iterations, d.stats.passes, d.stats.rest_probes, d.stats.robot_time_s, d.stats.play_m
+            ),
+            Err(e) => println!("seed {seed}: {e}"),
+        }
+    }
 }
 
 #[test]
@@ -752,10 +812,12 @@ fn diagnose_world() {
         eprintln!("truth {i} {}: slot {:?} {:?}", n.name, n.slot, n.kind);
     }
     let mut sim = Sim::new(&world, seed);
-    let d = Discoverer::new(config_for(&world))
-        .unwrap()
-        .run(&mut sim)
-        .unwrap();
+    let cfg = match std::env::var("STRATEGY").as_deref() {
+        Ok("tour") => tour_config(&world),
+        _ => config_for(&world),
+    };
+    let (d, error) = Discoverer::new(cfg).unwrap().run_keeping(&mut sim, &mut ());
+    eprintln!("error: {error:?}");
     let show = |p: &contex::math::Pose| {
         let v = p.position_m;
         let r = contex::math::rotation_vector(&p.orientation);
@@ -794,10 +856,7 @@ fn diagnose_world() {
             eprintln!("  pass {k} t {t:.2} {}", show(pose));
         }
     }
-    eprintln!(
-        "passes {} robot time {:.1} s",
-        d.stats.passes, d.stats.robot_time_s
-    );
+    eprintln!("stats {:?}", d.stats);
 }
 
 /// Slot coordinates of a pose in slot metres (rotations as arc length on `lever_m`), in the
@@ -954,4 +1013,64 @@ fn bayonet_push_turn_pull_and_the_dead_end_are_found() {
         assert!(c.target_found, "seed {seed}: the goal signal was not seen");
         assert_eq!(c.map.len(), 5);
     }
+}
+
+/// The tour on generated mazes (`N` cases of sizes 2x2-8x8 from seed `SEED0`, `LOOPS` of
+/// the walls removed, corridor clearance `CLEARANCE` in m if given): how many are exact,
+/// iterations, and robot time per metre of corridor.
+#[test]
+#[ignore = "a measurement: prints the tour's success rate on generated mazes"]
+fn tour_sweep() {
+    let env = |k: &str, d: f64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (n, seed0, loops) = (
+        env("N", 49.0) as usize,
+        env("SEED0", 0.0) as u64,
+        env("LOOPS", 0.0),
+    );
+    let clearance = std::env::var("CLEARANCE")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok());
+    let (mut ok, mut per_m) = (0, Vec::new());
+    for k in 0..n {
+        let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
+        let mut world = generate_maze(&MazeSpec {
+            cols,
+            rows,
+            seed,
+            loops,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        if let (Some(c), contex::world::schema::MechanismDef::Slot(slot)) =
+            (clearance, &mut world.mechanism)
+        {
+            slot.clearance_m = c;
+        }
+        let corridor_m: f64 = ground_truth(&world)
+            .edges
+            .iter()
+            .map(|e| e.length_m)
+            .sum::<f64>()
+            / 2.0;
+        match discover_and_compare_with(&world, tour_config(&world), seed) {
+            Ok(d) => {
+                ok += 1;
+                per_m.push(d.stats.robot_time_s / corridor_m);
+                println!(
+                    "{cols}x{rows} seed {seed}: exact, {} iterations, {:.1} s, {:.1} s/m",
+                    d.stats.iterations,
+                    d.stats.robot_time_s,
+                    d.stats.robot_time_s / corridor_m
+                );
+            }
+            Err(e) => println!("{cols}x{rows} seed {seed}: {e}"),
+        }
+    }
+    let mean = per_m.iter().sum::<f64>() / per_m.len().max(1) as f64;
+    println!("{ok}/{n} exact; mean robot time {mean:.1} s per metre of corridor");
 }

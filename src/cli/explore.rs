@@ -23,8 +23,10 @@ use super::record::RecordArgs;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum StrategyArg {
-    /// Wall-following with probing wrenches (Algorithm 1).
+    /// Wall-following passes with probing wrenches, one per (node, direction, probe).
     WallFollow,
+    /// Algorithm 1's iterations as a hand-on-wall tour (planar slots, kappa 0).
+    Tour,
     /// Stop-and-probe: short steps, all directions probed after each.
     StopAndProbe,
 }
@@ -60,9 +62,18 @@ pub struct ExploreArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    /// Exit 0 even if discovery never saw the goal signal (default: exit code 3, after
+    /// writing the graph found).
+    #[arg(long)]
+    allow_no_goal: bool,
     #[command(flatten)]
     record: RecordArgs,
 }
+
+/// Discovery finished without seeing the goal signal: the graph has no target (exit code 3).
+#[derive(Debug, thiserror::Error)]
+#[error("discovery of `{0}` never saw the goal signal: the graph has no target node (pass --allow-no-goal to accept it)")]
+pub struct NoGoal(pub String);
 
 /// The discovery configuration a world suggests ([`DiscoveryConfig::for_world`]).
 pub fn discovery_config_for(world: &WorldDef) -> DiscoveryConfig {
@@ -81,6 +92,10 @@ struct ExploreSummary {
     robot_time_s: f64,
     path_length_m: f64,
     wall_time_ms: f64,
+    iterations: usize,
+    rest_probes: usize,
+    play_m: f64,
+    warnings: Vec<String>,
 }
 
 pub fn run(a: ExploreArgs) -> Result<()> {
@@ -91,20 +106,43 @@ pub fn run(a: ExploreArgs) -> Result<()> {
     }
     cfg.strategy = match a.strategy {
         StrategyArg::WallFollow => Strategy::WallFollow,
+        StrategyArg::Tour => Strategy::Tour,
         StrategyArg::StopAndProbe => Strategy::StopAndProbe,
     };
     let mut sim = Sim::new(&world, a.seed);
     let mut sinks = a.record.open()?;
     sinks.world(&world);
     sinks.push("progress", Box::new(PassProgress::new("explore")));
-    let discovery = Discoverer::new(cfg)?
-        .run_recorded(&mut sim, &mut sinks)
-        .with_context(|| format!("exploring `{}`", world.name))?;
+    let (discovery, failed) = Discoverer::new(cfg)?.run_keeping(&mut sim, &mut sinks);
     let id = WorldId {
         name: world.name.clone(),
         hash: WorldHash::of_ron_text(&world_to_ron(&world)),
     };
     let dmp = DmpConfig::with_basis(a.basis);
+    if let Some(error) = failed {
+        // Keep what was found: the graph so far beside the output, or in the working folder.
+        let partial = a.output.as_ref().map_or_else(
+            || PathBuf::from(format!("{}.partial.ron", world.name)),
+            |p| p.with_extension("partial.ron"),
+        );
+        let saved = match (
+            discovery.nodes.is_empty(),
+            discovery.to_task_graph(id, &dmp, false),
+        ) {
+            (false, Ok(g)) => write_atomic(&partial, g.to_ron().as_bytes())
+                .map(|()| {
+                    format!(
+                        "; the graph found so far ({} nodes) is in {}",
+                        g.node_count(),
+                        partial.display()
+                    )
+                })
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        let _ = sinks.close();
+        return Err(anyhow::Error::new(error).context(format!("exploring `{}`{saved}", world.name)));
+    }
     let graph = discovery.to_task_graph(id.clone(), &dmp, a.keep_paths)?;
     // The recording ends with the graph as written (its real CDMPs and world id).
     let end = sinks.last_stamp();
@@ -131,6 +169,12 @@ pub fn run(a: ExploreArgs) -> Result<()> {
     }
     let summary = graph.summary();
     let st = &discovery.stats;
+    let goal_seen = discovery.places.iter().any(|p| p.goal);
+    let mut warnings = Vec::new();
+    if !goal_seen {
+        warnings
+            .push("discovery never saw the goal signal: the graph has no target node".to_string());
+    }
     if a.json {
         print(&json(&ExploreSummary {
             world: world.name.clone(),
@@ -143,6 +187,10 @@ pub fn run(a: ExploreArgs) -> Result<()> {
             robot_time_s: st.robot_time_s,
             path_length_m: st.path_length_m,
             wall_time_ms: st.wall_time_ms,
+            iterations: st.iterations,
+            rest_probes: st.rest_probes,
+            play_m: st.play_m,
+            warnings: warnings.clone(),
         })?);
     } else {
         let mut s = format!(
@@ -175,7 +223,13 @@ pub fn run(a: ExploreArgs) -> Result<()> {
         {
             let _ = writeln!(s, "wrote {}", path.display());
         }
+        for w in &warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
         print(&s);
+    }
+    if !goal_seen && !a.allow_no_goal {
+        return Err(NoGoal(world.name.clone()).into());
     }
     Ok(())
 }

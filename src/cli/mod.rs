@@ -3,7 +3,7 @@
 mod bench;
 mod demo;
 mod dmp;
-mod explore;
+pub(crate) mod explore;
 mod export;
 mod follow;
 mod learn;

@@ -80,6 +80,9 @@ pub struct StopConfig {
     /// groove the robot that has crossed its play still advances a little while it presses
     /// into the wall. On for joint chains, whose return springs resist every motion.
     pub advance_against_resistance: bool,
+    /// Whether the pass ends when the goal signal rises ([`StopReason::Goal`]). Default
+    /// `true`; a discovery tour that records where the signal is on and goes on sets it off.
+    pub stop_at_goal: bool,
 }
 
 impl Default for StopConfig {
@@ -92,6 +95,7 @@ impl Default for StopConfig {
             stall_progress_m: 0.002,
             max_pass_time_s: 60.0,
             advance_against_resistance: false,
+            stop_at_goal: true,
         }
     }
 }
@@ -172,6 +176,8 @@ pub struct PathSample {
     pub setpoint: Pose,
     /// Phase of the pass.
     pub phase: Phase,
+    /// Whether the plant's goal signal was on.
+    pub goal: bool,
 }
 
 /// The observer's answer at a sample.
@@ -260,7 +266,7 @@ where
     let mut steps = 0u64;
     let reason = loop {
         let elapsed_s = m.time_s - t0;
-        if goal_armed && m.goal_reached {
+        if goal_armed && m.goal_reached && stop.stop_at_goal {
             break StopReason::Goal;
         }
         goal_armed |= !m.goal_reached;
@@ -280,6 +286,7 @@ where
                 angular_frame: *ctrl.angular_frame(),
                 setpoint: *ctrl.desired_pose(),
                 phase: ctrl.phase(),
+                goal: m.goal_reached,
             };
             path.push(sample);
             samples += 1;

@@ -33,16 +33,26 @@ use crate::math::{Pose, Vec3};
 use crate::spec::{Direction, Probe};
 use crate::world::Plant;
 
+mod monitor;
 mod record;
+mod rules;
 #[cfg(test)]
 mod tests;
+mod tour;
+
+pub use rules::DiscoveryRules;
 
 /// Which exploration strategy to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Strategy {
-    /// Wall-following with probing wrenches (Simonič 2024, Algorithm 1).
+    /// Wall-following passes with probing wrenches, one pass per (node, direction, probe),
+    /// each stopped at the first known place or earlier path it meets.
     #[default]
     WallFollow,
+    /// Algorithm 1's iterations as a hand-on-wall tour (Simonič 2024, lines 8–16): each
+    /// follows the constraint through known nodes, turns back at dead ends and ends where a
+    /// loop closes (see `discover/tour.rs`). Planar translation slots with κ = 0.
+    Tour,
     /// The earlier stop-and-probe search: short steps, probing all directions after each.
     StopAndProbe,
 }
@@ -105,6 +115,12 @@ pub struct DiscoveryConfig {
     /// a held joint chain ([`DiscoveryConfig::for_world`]), whose limits and springs are no
     /// corridor walls.
     pub centre_places: bool,
+    /// Most robot time discovery may take, in s, route replays and probes included (a
+    /// bound against endless exploration). Default 36 000 (ten hours).
+    pub max_robot_time_s: f64,
+    /// The thresholds of the tour ([`Strategy::Tour`]), as multiples of what the robot
+    /// measures.
+    pub rules: DiscoveryRules,
     /// The controller.
     pub csf: CsfConfig,
 }
@@ -126,6 +142,8 @@ impl Default for DiscoveryConfig {
             stop_at_target: e.stop_at_target,
             order: Order::default(),
             centre_places: true,
+            max_robot_time_s: 36_000.0,
+            rules: DiscoveryRules::default(),
             csf: CsfConfig::default(),
         }
     }
@@ -246,6 +264,16 @@ pub enum DiscoveryError {
         /// Nodes found so far.
         nodes: usize,
     },
+    /// Exploration did not finish within the robot-time budget.
+    #[error(
+        "discovery did not finish within {max_robot_time_s} s of robot time ({nodes} nodes so far)"
+    )]
+    RobotTimeBudget {
+        /// The budget, in s.
+        max_robot_time_s: f64,
+        /// Nodes found so far.
+        nodes: usize,
+    },
     /// Moving back to a node along its route did not arrive there.
     #[error("could not return to node {node}: the route replay stopped {distance_m:.4} m away")]
     Lost {
@@ -362,6 +390,15 @@ pub struct DiscoveryStats {
     pub path_length_m: f64,
     /// Wall-clock time in ms.
     pub wall_time_ms: f64,
+    /// Iterations of the tour (Algorithm 1; 0 for the other strategies).
+    #[serde(default)]
+    pub iterations: usize,
+    /// Directions probed at rest at nodes ([`Strategy::Tour`]).
+    #[serde(default)]
+    pub rest_probes: usize,
+    /// The play measured between opposite walls, in m (0 if none was measured).
+    #[serde(default)]
+    pub play_m: f64,
 }
 
 /// The result of a discovery.
@@ -1062,10 +1099,18 @@ impl Discoverer {
                 "at least one direction and one probe are needed".into(),
             ));
         }
+        cfg.rules.validate().map_err(DiscoveryError::Config)?;
+        if cfg.strategy == Strategy::Tour && cfg.kappa > 0 {
+            return Err(DiscoveryError::Config(
+                "the tour explores with kappa = 0; use the wall-following passes for kappa >= 1"
+                    .into(),
+            ));
+        }
         for (name, v) in [
             ("node_tolerance_m", cfg.node_tolerance_m),
             ("path_tolerance_m", cfg.path_tolerance_m),
             ("probe_step_m", cfg.probe_step_m),
+            ("max_robot_time_s", cfg.max_robot_time_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(DiscoveryError::Config(format!(
@@ -1090,16 +1135,55 @@ impl Discoverer {
         plant: &mut impl Plant,
         recorder: &mut impl crate::record::Recorder,
     ) -> Result<Discovery, DiscoveryError> {
+        match self.run_keeping(plant, recorder) {
+            (d, None) => Ok(d),
+            (_, Some(e)) => Err(e),
+        }
+    }
+
+    /// [`Discoverer::run_recorded`] that keeps what was found when exploration fails: the
+    /// discovery so far (its passes cut into edges, as after a complete run) and the error,
+    /// if any. A caller saves the partial graph and says so.
+    pub fn run_keeping(
+        &mut self,
+        plant: &mut impl Plant,
+        recorder: &mut impl crate::record::Recorder,
+    ) -> (Discovery, Option<DiscoveryError>) {
         let wall = Instant::now();
-        let mut run = Run::new(&self.cfg, plant, recorder)?;
+        let mut run = match Run::new(&self.cfg, plant, recorder) {
+            Ok(run) => run,
+            Err(e) => return (Discovery::empty(&self.cfg), Some(e)),
+        };
         run.record_started();
-        run.explore(plant)?;
+        let explored = match self.cfg.strategy {
+            Strategy::Tour => run.explore_tour(plant),
+            _ => run.explore(plant),
+        };
         run.cut_edges();
         run.centre_places();
         run.record_cut();
         let mut d = run.finish();
         d.stats.wall_time_ms = wall.elapsed().as_secs_f64() * 1e3;
-        Ok(d)
+        (d, explored.err())
+    }
+}
+
+impl Discovery {
+    /// A discovery with no place (the plant could not even be reset).
+    fn empty(cfg: &DiscoveryConfig) -> Discovery {
+        Discovery {
+            kappa: cfg.kappa,
+            directions: cfg.directions.clone(),
+            probes: cfg.probes.clone(),
+            search_pairs: cfg.search_pairs(),
+            lever_m: cfg.csf.setpoint.lever_m_per_rad,
+            places: Vec::new(),
+            nodes: Vec::new(),
+            passes: Vec::new(),
+            edges: Vec::new(),
+            stats: DiscoveryStats::default(),
+            places_centred: false,
+        }
     }
 }
 
@@ -1127,6 +1211,13 @@ struct Run<'a> {
     feed: crate::record::Feed<&'a mut dyn crate::record::Recorder>,
     /// (nodes, passes) at the last recorded graph snapshot.
     recorded_size: (usize, usize),
+    /// Two poses closer than this are one place, in m: the configured node tolerance, or for
+    /// the tour the larger of it and a multiple of the measured play.
+    node_tol_m: f64,
+    /// A sample closer than this to an earlier pass is on it, in m (likewise).
+    path_tol_m: f64,
+    /// The tour's own state ([`Strategy::Tour`]).
+    tour: tour::TourState,
 }
 
 /// The cheapest way to every node: robot travel in m, and how to get there.
@@ -1207,12 +1298,15 @@ impl<'a> Run<'a> {
             reopened: Vec::new(),
             feed: crate::record::Feed::new(recorder),
             recorded_size: (0, 0),
+            node_tol_m: cfg.node_tolerance_m,
+            path_tol_m: cfg.path_tolerance_m,
+            tour: tour::TourState::default(),
         })
     }
 
     fn find_place(&self, pose: &Pose) -> Option<usize> {
         let mut best = None;
-        let mut best_d = self.cfg.node_tolerance_m;
+        let mut best_d = self.node_tol_m;
         for (i, p) in self.d.places.iter().enumerate() {
             // The position part bounds the distance from below and costs no trigonometry.
             if (pose.position_m - p.pose.position_m).norm_squared() >= best_d * best_d {
@@ -2104,7 +2198,7 @@ impl<'a> Run<'a> {
     /// The passes were cut at the places as found ([`Run::cut_edges`]); the task graph's
     /// edges start at their tail's centred pose ([`Discovery::to_task_graph`]).
     fn centre_places(&mut self) {
-        let r = self.cfg.path_tolerance_m;
+        let r = self.path_tol_m;
         let min_force_n = CENTRE_MIN_CONTACT_SHARE * self.cfg.csf.probe.force_n;
         if !self.cfg.centre_places || min_force_n <= 0.0 {
             return;
@@ -2129,12 +2223,12 @@ impl<'a> Run<'a> {
 
     /// Cut every pass at the places it passes into node-to-node edges.
     fn cut_edges(&mut self) {
-        let tol = self.cfg.node_tolerance_m;
+        let tol = self.node_tol_m;
         // A pass goes through a place where it comes within half the node tolerance of it, or
         // within the path tolerance: the width within which two passes are one path is also
         // how far off a place a pass through it may run (a bayonet's groove is 2 mm wide, its
         // places 4 mm apart; in mazes half the node tolerance is the larger).
-        let radius = (0.5 * tol).max(self.cfg.path_tolerance_m);
+        let radius = (0.5 * tol).max(self.path_tol_m);
         let lever = self.lever_m;
         let mut edges: Vec<DiscoveredEdge> = Vec::new();
         let passes = std::mem::take(&mut self.d.passes);

@@ -54,7 +54,7 @@ mod world_env;
 pub use check::{assert_task_graph_consistent, task_graph_problems};
 pub use discover::{
     csf_config_for_world, DiscoveredEdge, DiscoveredNode, Discoverer, Discovery, DiscoveryConfig,
-    DiscoveryError, DiscoveryStats, Order, PairStatus, Pass, Place, Strategy,
+    DiscoveryError, DiscoveryRules, DiscoveryStats, Order, PairStatus, Pass, Place, Strategy,
 };
 pub use dot::DotConfig;
 pub use edge::{path_length_m, EdgePrimitive, TaskEdge};

@@ -1,0 +1,1021 @@
+//! The tour: Algorithm 1's iterations as a hand on a wall (Simonič 2024, lines 8–16 and
+//! Fig. 5).
+//!
+//! An iteration starts at a node with a direction that no iteration has left along, and
+//! follows the constraint with one probing wrench:
+//! - **through known nodes**: a known place on the way is a waypoint, not an end;
+//! - **creating nodes** where the pass turns a corner, diverges from an earlier path or
+//!   rejoins one ([`super::monitor`]), and where the goal signal is on away from any node;
+//!   at a new node the robot stops, moves back onto it and probes its other directions at
+//!   rest, so that no iteration has to come back for them (line 18: a direction with no
+//!   motion is removed);
+//! - **where motion cannot continue** (a stall: a dead end, or a corner turning away from
+//!   the probe's side), it tries the ways on as a hand on a wall does
+//!   ([`super::monitor::hand_order`]): towards the probe's side, straight on, away from it,
+//!   and back the way it came last. Turning back keeps the probe, which then presses on the
+//!   same hand;
+//! - **until a loop closes**: the pass leaves a node along a direction that has been
+//!   examined already.
+//!
+//! Every (node, direction) the iteration leaves along is marked examined (for the probe it
+//! used, or for every probe: [`DiscoveryRules::examine_per_probe`]). In a perfect maze one
+//! iteration travels every corridor both ways. Between iterations the robot goes to the next
+//! start along the edges found so far, replaying each with the probe it was found with; a
+//! replay that fails marks that edge unusable for navigation and the robot plans again from
+//! where it stands.
+
+use super::monitor::{
+    centre_line, crossing, hand_order, leave_direction, stall_centre, ArcPath, CornerRule,
+    GoalRule, PathEvent, PathRule,
+};
+use super::*;
+use crate::control::Phase;
+
+/// What the tour keeps besides the discovery itself.
+#[derive(Clone, Debug, Default)]
+pub(super) struct TourState {
+    /// The measured play, in m.
+    pub play_m: Option<f64>,
+    /// Per node: whether its directions were probed at rest.
+    pub probed: Vec<bool>,
+    /// Edges (tail, head) whose replay failed: not used for navigation.
+    pub failed: Vec<(usize, usize)>,
+    /// The controller of the tour's passes: the discovery's, going on through the goal.
+    pub csf: Option<CsfConfig>,
+    /// Number of passes when the edges were last cut for navigation.
+    pub cut_at_passes: Option<usize>,
+    /// Where the last segment stopped past a new node, inside the corridor it goes on
+    /// along: the next segment starts there if it cannot start from the node's place.
+    pub resume: Option<Pose>,
+}
+
+/// Why a segment of an iteration ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum SegmentEnd {
+    /// A node not known before: the pose estimated for it, the pass sample it belongs to
+    /// and whether the goal signal marks it.
+    NewNode { pose: Pose, at: usize, goal: bool },
+    /// The pass left this known place along a direction examined already.
+    Loop { place: usize },
+    /// The pass ended for its own reason (a stall, no start, the time limit).
+    Pass(StopReason),
+}
+
+/// The rules' state during one segment (see [`super::monitor`]).
+struct Segment {
+    arc: ArcPath,
+    corner: CornerRule,
+    paths: PathRule,
+    goal: GoalRule,
+    /// Every sample's pose, tangent and measured contact force.
+    poses: Vec<(Pose, Vec3, Vec3)>,
+    /// The place the pass is within the node tolerance of.
+    inside: Option<usize>,
+    /// Places left during the segment, with the direction.
+    leaves: Vec<(usize, Direction)>,
+    /// A corner found and not yet placed: its sample, the first and last samples of the
+    /// chord before it, and the arc length at which it was found. It is placed a chord later, once the
+    /// pass runs along the corridor after it ([`Segment::line`]).
+    corner_pending: Option<(usize, usize, usize, f64)>,
+    /// The unit vectors of the translational search directions.
+    axes: Vec<Vec3>,
+    /// Places the goal signal marks.
+    goal_marks: Vec<usize>,
+    end: Option<SegmentEnd>,
+}
+
+impl Segment {
+    /// The centre line of the corridor the pass ran along between samples `a` and `b`
+    /// (indices into the pass): along the chord, through the samples' mean position moved
+    /// half a play off the wall their mean contact force shows ([`centre_line`]).
+    fn line(&self, a: usize, b: usize, half_play_m: f64, wall_n: f64) -> (Vec3, Vec3) {
+        let (a, b) = (a.min(b), a.max(b));
+        let span = &self.poses[a..=b];
+        let n = span.len().max(1) as f64;
+        let mean = span.iter().fold(Vec3::zeros(), |m, s| m + s.0.position_m) / n;
+        let force = span.iter().fold(Vec3::zeros(), |m, s| m + s.2) / n;
+        let chord = self.poses[b].0.position_m - self.poses[a].0.position_m;
+        let t = chord.try_normalize(1e-9).unwrap_or(span[span.len() - 1].1);
+        centre_line(&mean, &snap(&t, &self.axes), &force, half_play_m, wall_n)
+    }
+}
+
+/// Largest angle between a corridor's measured direction and a search direction for the
+/// corridor to be taken as running along that direction (20°): a chord measured while the
+/// robot still crosses the play is a few degrees off, and a crossing of two centre lines
+/// extrapolated along it is off by that times the distance.
+const SNAP_MAX_ANGLE_RAD: f64 = 0.35;
+
+/// `t` (a unit vector) replaced by the nearest of the unit `axes` within
+/// [`SNAP_MAX_ANGLE_RAD`], else itself.
+fn snap(t: &Vec3, axes: &[Vec3]) -> Vec3 {
+    axes.iter()
+        .map(|a| (a, a.dot(t)))
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .filter(|(_, c)| *c >= SNAP_MAX_ANGLE_RAD.cos())
+        .map_or(*t, |(a, _)| *a)
+}
+
+impl PathIndex {
+    /// Re-hash every sample on a grid of `cell_m` (the neighbour search needs cells at least
+    /// as large as the tolerance it looks within).
+    fn rebuild(&mut self, cell_m: f64) {
+        let all: Vec<IndexedSample> = self.cells.drain().flat_map(|(_, v)| v).collect();
+        self.cell_m = cell_m;
+        for (pose, t, f, pass) in all {
+            self.insert(&pose, t, f, pass);
+        }
+    }
+
+    /// The earlier sample nearest to `pose` within `tol_m` from which no wall separates it:
+    /// neither sample pressed against a wall (a measured contact force of at least
+    /// `wall_n`, which points away from its wall) that lies between them, more than 45° into
+    /// that wall. Two passes on a corridor's two walls see each other; two on either side of
+    /// a wall between parallel corridors do not, however close.
+    fn nearest_visible(
+        &self,
+        pose: &Pose,
+        force_n: &Vec3,
+        tol_m: f64,
+        lever_m: f64,
+        wall_n: f64,
+    ) -> Option<IndexedSample> {
+        let k = self.key(&pose.position_m);
+        let c45 = std::f64::consts::FRAC_1_SQRT_2;
+        let behind = |f: &Vec3, v: &Vec3| {
+            let (nf, nv) = (f.norm(), v.norm());
+            nf >= wall_n && nv > 0.25 * tol_m && f.dot(v) < -c45 * nf * nv
+        };
+        let mut best: Option<(f64, IndexedSample)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for q in self
+                        .cells
+                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
+                        .into_iter()
+                        .flatten()
+                    {
+                        let d = pose_distance(pose, &q.0, lever_m);
+                        if d >= tol_m || best.is_some_and(|(b, _)| d >= b) {
+                            continue;
+                        }
+                        let v = pose.position_m - q.0.position_m;
+                        if behind(&q.2, &v) || behind(force_n, &-v) {
+                            continue;
+                        }
+                        best = Some((d, *q));
+                    }
+                }
+            }
+        }
+        best.map(|(_, q)| q)
+    }
+}
+
+impl Run<'_> {
+    /// The play used for the tolerances: measured, or assumed from the start progress.
+    fn play_m(&self) -> f64 {
+        self.tour.play_m.unwrap_or(
+            self.cfg.rules.initial_play_per_start_progress * self.cfg.csf.stop.start_progress_m,
+        )
+    }
+
+    /// Set the tolerances from the play: the path tolerance a multiple of it, the node
+    /// tolerance at least one (and at least the explore hint's).
+    fn tolerances_from_play(&mut self) {
+        let play = self.play_m();
+        self.path_tol_m = self.cfg.rules.path_per_play * play;
+        self.node_tol_m = self
+            .cfg
+            .node_tolerance_m
+            .max(self.cfg.rules.node_per_play * play);
+        if self.index.cell_m < self.path_tol_m {
+            self.index.rebuild(self.path_tol_m);
+        }
+    }
+
+    /// Whether `direction` at `node` showed no motion.
+    fn impossible(&self, node: usize, direction: Direction) -> bool {
+        self.d
+            .search_pairs
+            .iter()
+            .zip(&self.d.nodes[node].pairs)
+            .any(|((d, _), s)| *d == direction && *s == PairStatus::Impossible)
+    }
+
+    /// Whether an iteration has left `node` along `direction` (with `probe`, if
+    /// [`DiscoveryRules::examine_per_probe`]).
+    fn examined(&self, node: usize, direction: Direction, probe: Probe) -> bool {
+        let per_probe = self.cfg.rules.examine_per_probe;
+        self.d
+            .search_pairs
+            .iter()
+            .zip(&self.d.nodes[node].pairs)
+            .any(|((d, p), s)| {
+                *d == direction && (!per_probe || *p == probe) && *s == PairStatus::Examined
+            })
+    }
+
+    fn set_status(
+        &mut self,
+        node: usize,
+        direction: Direction,
+        probe: Option<Probe>,
+        st: PairStatus,
+    ) {
+        let pairs = &self.d.search_pairs;
+        for (s, (d, p)) in self.d.nodes[node].pairs.iter_mut().zip(pairs) {
+            if *d == direction && probe.is_none_or(|q| q == *p) && *s != PairStatus::Impossible {
+                *s = st;
+            }
+        }
+    }
+
+    fn mark_examined(&mut self, node: usize, direction: Direction, probe: Probe) {
+        let probe = self.cfg.rules.examine_per_probe.then_some(probe);
+        self.set_status(node, direction, probe, PairStatus::Examined);
+    }
+
+    /// The node of `place` with κ = 0 (created if needed).
+    fn node_of_place(&mut self, place: usize, from: usize) -> usize {
+        self.node_at(place, from, None, 0.0)
+    }
+
+    /// The translational search directions, each once.
+    fn tour_directions(&self) -> Vec<Direction> {
+        let mut out: Vec<Direction> = Vec::new();
+        for (d, _) in &self.d.search_pairs {
+            if !d.coord.is_rotation() && !out.contains(d) {
+                out.push(*d);
+            }
+        }
+        out
+    }
+
+    /// The probes, each once, in the order given.
+    fn tour_probes(&self) -> Vec<Probe> {
+        let mut out: Vec<Probe> = Vec::new();
+        for (_, p) in &self.d.search_pairs {
+            if !out.contains(p) {
+                out.push(*p);
+            }
+        }
+        out
+    }
+
+    /// Run one pass with the tour's controller; `stop` sees every sample with its index.
+    /// Counts robot time, path length and the pass, and records it with `note`.
+    fn tour_follow(
+        &mut self,
+        plant: &mut impl Plant,
+        direction: Direction,
+        probe: Probe,
+        note: &'static str,
+        mut stop: impl FnMut(&Run, &PathSample, usize) -> bool,
+    ) -> Result<(crate::control::PassOutcome, Vec<PathSample>), DiscoveryError> {
+        let mut buffer = std::mem::take(&mut self.buffer);
+        buffer.clear();
+        let pass_index = self.d.stats.passes;
+        let start_time_s = plant.measurement().time_s;
+        let csf = self
+            .tour
+            .csf
+            .clone()
+            .unwrap_or_else(|| self.cfg.csf.clone());
+        let out = {
+            let this = &*self;
+            let mut count = 0usize;
+            let mut observer = |s: &PathSample| {
+                let r = stop(this, s, count);
+                count += 1;
+                if r {
+                    ObserverAction::Stop
+                } else {
+                    ObserverAction::Continue
+                }
+            };
+            follow(plant, direction, probe, &csf, &mut observer, &mut buffer).map_err(|source| {
+                DiscoveryError::Follow {
+                    pass: pass_index,
+                    source,
+                }
+            })?
+        };
+        self.feed.record_pass(
+            start_time_s,
+            direction,
+            probe,
+            &buffer,
+            plant.measurement().time_s,
+            out.reason,
+            note,
+        );
+        self.d.stats.passes += 1;
+        self.d.stats.robot_time_s += out.robot_time_s;
+        self.d.stats.path_length_m += out.distance_m;
+        let samples = buffer.clone();
+        self.buffer = buffer;
+        self.check_budget()?;
+        Ok((out, samples))
+    }
+
+    /// Err once the pass or robot-time budget is spent.
+    fn check_budget(&self) -> Result<(), DiscoveryError> {
+        if self.d.stats.passes >= self.cfg.max_passes {
+            return Err(DiscoveryError::PassBudget {
+                max_passes: self.cfg.max_passes,
+                nodes: self.d.nodes.len(),
+            });
+        }
+        if self.d.stats.robot_time_s > self.cfg.max_robot_time_s {
+            return Err(DiscoveryError::RobotTimeBudget {
+                max_robot_time_s: self.cfg.max_robot_time_s,
+                nodes: self.d.nodes.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Apply `direction` at rest from where the robot is, as a pass's start does (the
+    /// set-point pushes along it, no probe) and watch: the direction is a way if the robot
+    /// gets [`Run::rest_reach_m`] along it; it is blocked where a wall pushes back against
+    /// the push (a measured force of at least the wall force against the direction) with
+    /// the robot at a standstill, where the robot slides off sideways as far, or where it
+    /// does not get there within the time a free start would take three times over. Also
+    /// where the robot was when it stopped (at the wall, for a blocked direction).
+    fn rest_probe(
+        &mut self,
+        plant: &mut impl Plant,
+        direction: Direction,
+    ) -> Result<(bool, Pose), DiscoveryError> {
+        let probe = self.d.search_pairs[0].1;
+        let reach = self.rest_reach_m();
+        let wall_n = self.cfg.rules.wall_per_probe_force * self.cfg.csf.probe.force_n;
+        let speed = self.cfg.csf.setpoint.speed_m_per_s;
+        let saved = self.tour.csf.clone();
+        let mut csf = saved.clone().unwrap_or_else(|| self.cfg.csf.clone());
+        // The start phase never confirms: the observer decides.
+        csf.stop.start_progress_m = f64::MAX / 4.0;
+        csf.stop.start_window_s = 3.0 * reach / speed + csf.stop.start_confirm_s;
+        self.tour.csf = Some(csf);
+        let (u, _) = direction.linear_angular();
+        let start = plant.measurement().pose.position_m;
+        let mut verdict: Option<bool> = None;
+        let mut still = 0usize;
+        let outcome = self.tour_follow(plant, direction, probe, "probe at rest", |_, s, _| {
+            let moved = s.pose.position_m - start;
+            let along = moved.dot(&u);
+            if along >= reach {
+                verdict = Some(true);
+            } else if (moved - u * along).norm() >= reach {
+                verdict = Some(false);
+            } else {
+                let pushed_back = s.wrench.force_n.dot(&u) <= -wall_n;
+                still = if pushed_back { still + 1 } else { 0 };
+                if still >= 3 {
+                    verdict = Some(false);
+                }
+            }
+            verdict.is_some()
+        });
+        self.tour.csf = saved;
+        let (out, _) = outcome?;
+        self.d.stats.rest_probes += 1;
+        let possible = verdict.unwrap_or(false);
+        Ok((possible, out.final_pose))
+    }
+
+    /// The chords that measure a turn ([`CornerRule`]): a share of the node tolerance, and
+    /// long enough that a drift across the whole play within one chord and back within the
+    /// next (an S-bend of 2·atan(play / chord)) stays below the corner's turn.
+    fn corner_chord_m(&self) -> f64 {
+        let rules = &self.cfg.rules;
+        let drift = self.play_m() / (rules.corner_min_turn_rad / 2.0).tan();
+        (rules.corner_chord_per_node * self.node_tol_m).max(drift)
+    }
+
+    /// How far a probe at rest must move the robot for its direction to count as a way: the
+    /// play and twice the start progress beyond it, or half a node tolerance, the larger.
+    fn rest_reach_m(&self) -> f64 {
+        (self.play_m() + 2.0 * self.cfg.csf.stop.start_progress_m).max(0.5 * self.node_tol_m)
+    }
+
+    /// Probe at rest every direction of `node` not known yet, once per node: `free` are
+    /// known to be ways (the one the robot came along, the one it goes on along), `blocked`
+    /// is known to have stalled with the robot pressed there. A direction with no motion is
+    /// impossible (Algorithm 1, line 18). Where both directions of an axis meet a wall, the
+    /// distance between where the robot stopped is the play, if none is measured yet.
+    fn probe_node(
+        &mut self,
+        plant: &mut impl Plant,
+        node: usize,
+        free: &[Direction],
+        blocked: Option<Direction>,
+    ) -> Result<(), DiscoveryError> {
+        self.tour.probed.resize(self.d.nodes.len(), false);
+        if self.tour.probed[node] {
+            return Ok(());
+        }
+        self.tour.probed[node] = true;
+        let place = self.d.places[self.d.nodes[node].place].pose;
+        let mut walls: Vec<(Direction, Pose)> = Vec::new();
+        if let Some(b) = blocked {
+            walls.push((b, plant.measurement().pose));
+            self.set_status(node, b, None, PairStatus::Impossible);
+        }
+        for d in self.tour_directions() {
+            if free.contains(&d) || Some(d) == blocked || self.impossible(node, d) {
+                continue;
+            }
+            if self.examined(node, d, self.d.search_pairs[0].1) {
+                continue;
+            }
+            self.settle(plant, &place)?;
+            let (possible, reach) = self.rest_probe(plant, d)?;
+            if !possible {
+                self.set_status(node, d, None, PairStatus::Impossible);
+                walls.push((d, reach));
+            }
+        }
+        self.settle(plant, &place)?;
+        if self.tour.play_m.is_none() {
+            let spans = walls.iter().flat_map(|(a, pa)| {
+                walls
+                    .iter()
+                    .filter(move |(b, _)| a.coord == b.coord && a.positive && !b.positive)
+                    .map(move |(_, pb)| {
+                        let (u, _) = a.linear_angular();
+                        (pa.position_m - pb.position_m).dot(&u).abs()
+                    })
+            });
+            if let Some(play) = spans.max_by(f64::total_cmp) {
+                if play > 0.0 {
+                    self.tour.play_m = Some(play);
+                    self.d.stats.play_m = play;
+                    self.tolerances_from_play();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Explore by iterations of the tour until no node has a direction left to examine.
+    pub(super) fn explore_tour(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+        let mut csf = self.cfg.csf.clone();
+        csf.stop.stop_at_goal = false;
+        self.tour.csf = Some(csf);
+        self.tolerances_from_play();
+        self.probe_node(plant, 0, &[], None)?;
+        self.record_growth(false);
+        while let Some((node, direction, probe)) = self.tour_next() {
+            self.tour_go_to(plant, node)?;
+            self.d.stats.iterations += 1;
+            self.tour_iteration(plant, node, direction, probe)?;
+            self.record_growth(false);
+        }
+        Ok(())
+    }
+
+    /// Cut the passes into edges for navigation, if passes were added since the last cut.
+    fn cut_for_navigation(&mut self) {
+        if self.tour.cut_at_passes != Some(self.d.passes.len()) {
+            self.cut_edges();
+            self.tour.cut_at_passes = Some(self.d.passes.len());
+        }
+    }
+
+    /// Shortest distances along the usable edges from `source`, and the edge that reaches
+    /// each node on its shortest way.
+    fn edge_distances(&self, source: usize) -> (Vec<f64>, Vec<Option<usize>>) {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let n = self.d.nodes.len();
+        let mut out: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, e) in self.d.edges.iter().enumerate() {
+            if !self.tour.failed.contains(&(e.from, e.to)) {
+                out[e.from].push(i);
+            }
+        }
+        let mut dist = vec![f64::INFINITY; n];
+        let mut via = vec![None; n];
+        let mut heap = BinaryHeap::new();
+        dist[source] = 0.0;
+        heap.push(Reverse((0u64, source)));
+        while let Some(Reverse((bits, u))) = heap.pop() {
+            let d = f64::from_bits(bits);
+            if d > dist[u] {
+                continue;
+            }
+            for &i in &out[u] {
+                let e = &self.d.edges[i];
+                let nd = d + e.length_m;
+                if nd < dist[e.to] {
+                    dist[e.to] = nd;
+                    via[e.to] = Some(i);
+                    heap.push(Reverse((nd.to_bits(), e.to)));
+                }
+            }
+        }
+        (dist, via)
+    }
+
+    /// The next iteration's start: of the nodes with a direction not impossible and not yet
+    /// examined, the nearest to the start along the edges found (Algorithm 1, line 4), or to
+    /// the robot ([`Order::Nearest`]); its first such direction and probe.
+    fn tour_next(&mut self) -> Option<(usize, Direction, Probe)> {
+        self.cut_for_navigation();
+        let source = match self.cfg.order {
+            Order::FromStart => 0,
+            Order::Nearest => self.here.unwrap_or(0),
+        };
+        let (dist, _) = self.edge_distances(source);
+        let directions = self.tour_directions();
+        let probes = self.tour_probes();
+        let mut best: Option<(f64, usize, Direction, Probe)> = None;
+        for (ni, n) in self.d.nodes.iter().enumerate() {
+            if self.cfg.stop_at_target && self.d.places[n.place].goal {
+                continue;
+            }
+            let cost = if dist[ni].is_finite() {
+                dist[ni]
+            } else {
+                n.route_length_m + 1e6
+            };
+            if best.is_some_and(|(b, ..)| cost >= b) {
+                continue;
+            }
+            'found: for d in &directions {
+                if self.impossible(ni, *d) {
+                    continue;
+                }
+                for p in &probes {
+                    if !self.examined(ni, *d, *p) {
+                        best = Some((cost, ni, *d, *p));
+                        break 'found;
+                    }
+                }
+            }
+        }
+        best.map(|(_, n, d, p)| (n, d, p))
+    }
+
+    /// Go to `target` along the edges found so far, from the node the robot is at (or from
+    /// the start after a reset, if it is lost). A replay that does not arrive marks its edge
+    /// unusable and the robot plans again from where it stands.
+    fn tour_go_to(&mut self, plant: &mut impl Plant, target: usize) -> Result<(), DiscoveryError> {
+        let lever = self.lever_m;
+        let bound = 4 * self.d.edges.len().max(self.d.nodes.len()) + 8;
+        for _ in 0..bound {
+            let at = plant.measurement().pose;
+            let here = self
+                .here
+                .or_else(|| self.find_place(&at).map(|p| self.node_of_place(p, 0)));
+            let Some(here) = here else {
+                self.reset_to_start(plant)?;
+                continue;
+            };
+            if here == target {
+                let pose = self.d.places[self.d.nodes[target].place].pose;
+                self.settle(plant, &pose)?;
+                self.here = Some(target);
+                return Ok(());
+            }
+            self.cut_for_navigation();
+            let (dist, via) = self.edge_distances(here);
+            if !dist[target].is_finite() {
+                if here != 0 {
+                    self.reset_to_start(plant)?;
+                    continue;
+                }
+                let pose = self.d.places[self.d.nodes[target].place].pose;
+                return Err(DiscoveryError::Lost {
+                    node: target,
+                    distance_m: pose_distance(&plant.measurement().pose, &pose, lever),
+                });
+            }
+            let mut route = Vec::new();
+            let mut v = target;
+            while let Some(i) = via[v] {
+                route.push(i);
+                v = self.d.edges[i].from;
+                if v == here {
+                    break;
+                }
+            }
+            route.reverse();
+            for i in route {
+                if !self.replay_edge(plant, i)? {
+                    let e = &self.d.edges[i];
+                    self.tour.failed.push((e.from, e.to));
+                    self.here = None;
+                    break;
+                }
+            }
+        }
+        Err(DiscoveryError::Lost {
+            node: target,
+            distance_m: pose_distance(
+                &plant.measurement().pose,
+                &self.d.places[self.d.nodes[target].place].pose,
+                lever,
+            ),
+        })
+    }
+
+    fn reset_to_start(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+        plant.reset().map_err(|e| DiscoveryError::Follow {
+            pass: self.d.stats.passes,
+            source: FollowError::Plant(e),
+        })?;
+        self.here = Some(0);
+        Ok(())
+    }
+
+    /// Replay edge `i` from its tail: a pass in the search direction nearest to the edge's
+    /// first chord, with the probe it was found with, stopped where it arrives at the head;
+    /// `true` if it did.
+    fn replay_edge(&mut self, plant: &mut impl Plant, i: usize) -> Result<bool, DiscoveryError> {
+        let (from, to, probe) = {
+            let e = &self.d.edges[i];
+            (e.from, e.to, e.probe)
+        };
+        let tail = self.d.places[self.d.nodes[from].place].pose;
+        let head = self.d.places[self.d.nodes[to].place].pose;
+        let tol = self.node_tol_m;
+        let lever = self.lever_m;
+        let reach = 0.5 * tol;
+        let e = &self.d.edges[i];
+        let chord = e
+            .path
+            .iter()
+            .map(|(_, p)| p.position_m - tail.position_m)
+            .find(|v| v.norm() >= reach)
+            .unwrap_or(head.position_m - tail.position_m);
+        let Some(direction) = leave_direction(&chord, &self.tour_directions()) else {
+            return Ok(false);
+        };
+        self.settle(plant, &tail)?;
+        let start = plant.measurement().pose;
+        let mut approach = Approach::NONE;
+        let mut left = pose_distance(&start, &head, lever) >= tol;
+        self.tour_follow(plant, direction, probe, "route replay", |_, s, _| {
+            left |= pose_distance(&s.pose, &start, lever) > tol;
+            let d = pose_distance(&s.pose, &head, lever);
+            left && approach.arrived(d, ahead_along_tangent(s, &head, lever), tol)
+        })?;
+        let d = pose_distance(&plant.measurement().pose, &head, lever);
+        if d > tol {
+            return Ok(false);
+        }
+        self.settle(plant, &head)?;
+        self.here = Some(to);
+        Ok(true)
+    }
+
+    /// One iteration from `node` (the robot settled there) along `direction` with `probe`.
+    fn tour_iteration(
+        &mut self,
+        plant: &mut impl Plant,
+        node: usize,
+        direction: Direction,
+        probe: Probe,
+    ) -> Result<(), DiscoveryError> {
+        let (mut at, mut direction) = (node, direction);
+        loop {
+            if self.examined(at, direction, probe) {
+                return Ok(());
+            }
+            self.mark_examined(at, direction, probe);
+            match self.tour_segment(plant, at, direction, probe)? {
+                Some(next) => (at, direction) = next,
+                None => return Ok(()),
+            }
+        }
+    }
+
+    /// One segment of an iteration: a pass from `node` until a new node, a closed loop or a
+    /// stall. The next (node, direction) of the iteration, if it goes on.
+    fn tour_segment(
+        &mut self,
+        plant: &mut impl Plant,
+        node: usize,
+        direction: Direction,
+        probe: Probe,
+    ) -> Result<Option<(usize, Direction)>, DiscoveryError> {
+        let lever = self.lever_m;
+        let tol = self.node_tol_m;
+        let path_tol = self.path_tol_m;
+        let rules = self.cfg.rules.clone();
+        let resume = self.tour.resume.take();
+        let wall_n = rules.wall_per_probe_force * self.cfg.csf.probe.force_n;
+        let start_place = self.d.nodes[node].place;
+        let start_pose = self.d.places[start_place].pose;
+        let mut seg = Segment {
+            arc: ArcPath::new(self.cfg.csf.tangent.min_motion_m),
+            corner: CornerRule::new(self.corner_chord_m(), rules.corner_min_turn_rad),
+            paths: PathRule::new(rules.settle_per_path * path_tol),
+            goal: GoalRule::default(),
+            poses: Vec::with_capacity(4096),
+            inside: Some(start_place),
+            leaves: Vec::new(),
+            corner_pending: None,
+            axes: self
+                .tour_directions()
+                .iter()
+                .map(|d| d.linear_angular().0)
+                .collect(),
+            goal_marks: Vec::new(),
+            end: None,
+        };
+        let leave_r = rules.leave_per_node * tol;
+        let half_play = 0.5 * self.play_m();
+        let corner_chord = self.corner_chord_m();
+        let (outcome, mut samples) =
+            self.tour_follow(plant, direction, probe, "tour", |run, s, i| {
+                seg.poses.push((s.pose, s.frame.t, s.wrench.force_n));
+                // A node candidate: new unless a known place is there.
+                let new_node = |run: &Run, pose: Pose, at: usize, goal: bool| {
+                    let known = run.find_place(&pose).is_some()
+                        || pose_distance(&pose, &start_pose, lever) < tol;
+                    (!known).then_some(SegmentEnd::NewNode { pose, at, goal })
+                };
+                // Where two centre lines cross, if within a node tolerance of `near`; else
+                // `near` itself.
+                let cross_at =
+                    |near: &Pose, la: (Vec3, Vec3), lb: (Vec3, Vec3)| match crossing(&la, &lb) {
+                        Some(c) if (c - near.position_m).norm() < tol => Pose {
+                            position_m: c,
+                            orientation: near.orientation,
+                        },
+                        _ => *near,
+                    };
+                if let Some((a, b)) = seg.goal.update(s.goal, i) {
+                    let mid = (a + b) / 2;
+                    let pose = seg.poses[mid].0;
+                    match run.find_place(&pose) {
+                        Some(p) => seg.goal_marks.push(p),
+                        None => {
+                            seg.end = new_node(run, pose, mid, true);
+                            if seg.end.is_none() {
+                                seg.goal_marks.push(start_place);
+                            }
+                        }
+                    }
+                }
+                if seg.end.is_none() && s.phase == Phase::Following {
+                    let p = s.pose.position_m;
+                    if seg.arc.push(p, i) {
+                        let s_now = seg.arc.length_m();
+                        // The chord the pass has just run along.
+                        let last = seg.arc.sample[seg.arc.at(s_now - corner_chord)];
+                        if let Some(m) = seg.corner.update(&seg.arc) {
+                            // The corridor before the corner: the chord before the one that
+                            // turns (the robot crosses the play as it turns).
+                            let s_m = seg.arc.s_m[m];
+                            let a = seg.arc.sample[seg.arc.at(s_m - 2.0 * corner_chord)];
+                            let b = seg.arc.sample[seg.arc.at(s_m - corner_chord)];
+                            seg.corner_pending = Some((seg.arc.sample[m], a, b, s_now));
+                        }
+                        if let Some((j, a, b, found)) = seg.corner_pending {
+                            if s_now - found >= corner_chord {
+                                // The corner is where the corridor before it and the one
+                                // after it cross.
+                                seg.corner_pending = None;
+                                let before = seg.line(a, b.max(a + 1), half_play, wall_n);
+                                let after = seg.line(last, i, half_play, wall_n);
+                                // Corridors that do not cross (an S-bend across the play, a
+                                // pass drifting onto its wall) make no corner.
+                                if crossing(&before, &after).is_some() {
+                                    let pose = cross_at(&seg.poses[j].0, before, after);
+                                    seg.end = new_node(run, pose, j, false);
+                                }
+                            }
+                        }
+                        let on = run
+                            .index
+                            .nearest_visible(&s.pose, &s.wrench.force_n, path_tol, lever, wall_n)
+                            .is_some();
+                        let event = seg.paths.update(on, seg.arc.length_m(), i);
+                        if let (None, Some(PathEvent::Diverged(j) | PathEvent::Rejoined(j))) =
+                            (seg.end, event)
+                        {
+                            // The junction is where the earlier path's corridor and this
+                            // pass's branch cross: the branch is where the pass is now after
+                            // a divergence, and where it came from before a rejoin.
+                            let here = seg.poses[j].0;
+                            let branch = match event {
+                                Some(PathEvent::Rejoined(_)) => {
+                                    let s_j = seg.arc.s_m[seg.arc.at(s_now - path_tol)];
+                                    let k = seg.arc.sample[seg.arc.at(s_j - corner_chord)];
+                                    seg.line(k, j, half_play, wall_n)
+                                }
+                                _ => seg.line(last, i, half_play, wall_n),
+                            };
+                            let pose = match run.index.nearest_visible(
+                                &here,
+                                &seg.poses[j].2,
+                                path_tol,
+                                lever,
+                                wall_n,
+                            ) {
+                                Some(q) => {
+                                    let earlier = centre_line(
+                                        &q.0.position_m,
+                                        &snap(&q.1, &seg.axes),
+                                        &q.2,
+                                        half_play,
+                                        wall_n,
+                                    );
+                                    cross_at(&here, earlier, branch)
+                                }
+                                None => here,
+                            };
+                            seg.end = new_node(run, pose, j, false);
+                        }
+                    }
+                }
+                // Leaving a known place: a waypoint, unless the direction is examined.
+                if let (None, Some(q)) = (seg.end, seg.inside) {
+                    let qp = run.d.places[q].pose;
+                    if pose_distance(&s.pose, &qp, lever) >= leave_r.max(tol) {
+                        seg.inside = None;
+                        if let Some(d) = leave_direction(
+                            &(s.pose.position_m - qp.position_m),
+                            &run.tour_directions(),
+                        ) {
+                            if q != start_place || !seg.leaves.is_empty() {
+                                let n = run.d.nodes.iter().position(|n| n.place == q);
+                                let done = n.is_some_and(|n| run.examined(n, d, probe))
+                                    || seg.leaves.contains(&(q, d));
+                                if done {
+                                    seg.end = Some(SegmentEnd::Loop { place: q });
+                                } else {
+                                    seg.leaves.push((q, d));
+                                }
+                            } else {
+                                seg.leaves.push((q, d));
+                            }
+                        }
+                    }
+                }
+                if seg.inside.is_none() && seg.end.is_none() {
+                    seg.inside = run.find_place(&s.pose);
+                }
+                seg.end.is_some()
+            })?;
+        let end = seg.end.unwrap_or(SegmentEnd::Pass(outcome.reason));
+        let open_goal = seg.goal.close(samples.len().saturating_sub(1));
+        // The place the segment ended at.
+        let (end_place, next) = match end {
+            SegmentEnd::NewNode { pose, at, goal } => {
+                let place = self.place_at(&pose, goal);
+                let leave = samples
+                    .last()
+                    .map_or(Vec3::zeros(), |s| s.pose.position_m - pose.position_m);
+                (place, Some((at, leave)))
+            }
+            SegmentEnd::Loop { place } => (place, None),
+            SegmentEnd::Pass(reason) => {
+                let mut at = plant.measurement().pose;
+                if reason == StopReason::Stalled {
+                    // Half a play off the walls it stalled against.
+                    let n = samples.len().min(10);
+                    let f = samples[samples.len() - n..]
+                        .iter()
+                        .fold(Vec3::zeros(), |a, s| a + s.wrench.force_n)
+                        / n.max(1) as f64;
+                    let axes: Vec<Vec3> = self
+                        .tour_directions()
+                        .iter()
+                        .map(|d| d.linear_angular().0)
+                        .collect();
+                    at.position_m =
+                        stall_centre(&at.position_m, &f, &axes, 0.5 * self.play_m(), wall_n);
+                }
+                let place = match self.find_place(&at) {
+                    Some(p) => p,
+                    None => self.place_at(&at, plant.measurement().goal_reached),
+                };
+                (place, None)
+            }
+        };
+        // A pass that ran on past a new node to place it ends at the node: the next segment
+        // travels on from there, and a path that stops short in a corridor would make a
+        // divergence where it ends.
+        if let SegmentEnd::NewNode { at, .. } = end {
+            samples.truncate(at + 1);
+        }
+        for p in seg.goal_marks.drain(..) {
+            self.d.places[p].goal = true;
+        }
+        if let Some((a, b)) = open_goal {
+            let mid = seg.poses[(a + b) / 2].0;
+            match self.find_place(&mid) {
+                Some(p) => self.d.places[p].goal = true,
+                None => {
+                    self.place_at(&mid, true);
+                }
+            }
+        }
+        // Record the pass and its samples.
+        let length: f64 = samples
+            .windows(2)
+            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
+            .sum();
+        let pass_index = self.d.passes.len();
+        let pass_id = pass_index as u32;
+        for s in &samples {
+            self.index
+                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
+        }
+        let to = self.node_at(end_place, node, Some(pass_index), length);
+        let t0 = samples.first().map_or(0.0, |s| s.time_s);
+        self.d.passes.push(Pass {
+            from: node,
+            direction,
+            probe,
+            reason: outcome.reason,
+            to,
+            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
+        });
+        self.pass_len.push(length);
+        self.pass_start.push(start_pose);
+        self.d.stats.exploring_passes += 1;
+        let mut from = node;
+        for (q, d) in seg.leaves.drain(..) {
+            let n = self.node_of_place(q, from);
+            self.mark_examined(n, d, probe);
+            from = n;
+        }
+        let to_pose = self.d.places[end_place].pose;
+        let dirs = self.tour_directions();
+        // The way the pass arrived: its chord over the last node tolerance before the node.
+        let arrival = |upto: usize| -> Option<Direction> {
+            let end = samples.get(upto)?.pose.position_m;
+            let from = samples[..=upto]
+                .iter()
+                .rev()
+                .map(|s| s.pose.position_m)
+                .find(|p| (end - p).norm() >= tol)
+                .or_else(|| samples.first().map(|s| s.pose.position_m))?;
+            leave_direction(&(end - from), &dirs)
+        };
+        match (end, next) {
+            (SegmentEnd::NewNode { .. }, Some((at, leave))) => {
+                let stopped = plant.measurement().pose;
+                self.settle(plant, &to_pose)?;
+                self.here = Some(to);
+                let back = arrival(at).map(|d| d.reversed());
+                let on = leave_direction(&leave, &dirs);
+                let free: Vec<Direction> = back.into_iter().chain(on).collect();
+                self.probe_node(plant, to, &free, None)?;
+                self.tour.resume = Some(stopped);
+                Ok(on.map(|d| (to, d)))
+            }
+            (SegmentEnd::Loop { .. }, _) => {
+                self.settle(plant, &to_pose)?;
+                self.here = Some(to);
+                Ok(None)
+            }
+            (SegmentEnd::Pass(StopReason::Stalled), _) => {
+                self.here = Some(to);
+                let last = samples.len().saturating_sub(1);
+                let arrived = arrival(last);
+                let back = arrived.map(|d| d.reversed());
+                self.probe_node(plant, to, &back.into_iter().collect::<Vec<_>>(), arrived)?;
+                let Some(arrived) = arrived else {
+                    return Ok(None);
+                };
+                let hand = samples
+                    .iter()
+                    .rev()
+                    .map(|s| s.probe.force_n)
+                    .find(|f| f.norm() > 0.0)
+                    .unwrap_or_default();
+                let order = hand_order(&arrived.linear_angular().0, &hand, &dirs);
+                let way = order.into_iter().find(|d| !self.impossible(to, *d));
+                Ok(way.map(|d| (to, d)))
+            }
+            (SegmentEnd::Pass(StopReason::NotPossible), _) if resume.is_some() => {
+                // The node's place lies beside the corridor's opening: start again from
+                // where the robot stopped inside it.
+                if let Some(p) = resume {
+                    let place = self.d.places[self.d.nodes[node].place].pose;
+                    self.settle_to_start(plant, &place, &p, direction)?;
+                }
+                self.tour_segment(plant, node, direction, probe)
+            }
+            (SegmentEnd::Pass(StopReason::NotPossible), _) => {
+                self.set_status(node, direction, None, PairStatus::Impossible);
+                self.here = Some(node);
+                Ok(None)
+            }
+            _ => {
+                let at = plant.measurement().pose;
+                self.here = (pose_distance(&at, &to_pose, lever) <= tol).then_some(to);
+                Ok(None)
+            }
+        }
+    }
+}

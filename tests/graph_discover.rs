@@ -143,13 +143,24 @@ fn the_tour_finds_the_built_in_maze_in_one_iteration() {
     }
 }
 
-/// Prints the tour's result on the built-in maze (seeds 0-4).
+/// Prints the tour's result on a world (`WORLD`, default the built-in maze; `SEEDS` seeds
+/// from 0, default 5; a slot's `CLEARANCE` and wall `FRICTION` if given).
 #[test]
 #[ignore = "a measurement"]
 fn tour_measure_maze() {
     let name = std::env::var("WORLD").unwrap_or("maze".into());
-    let (world, _) = resolve_world(&name).unwrap();
-    for seed in 0..5 {
+    let (mut world, _) = resolve_world(&name).unwrap();
+    let env = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
+    if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
+        if let Some(c) = env("CLEARANCE") {
+            slot.clearance_m = c;
+        }
+        if let Some(f) = env("FRICTION") {
+            slot.wall.friction = f;
+        }
+    }
+    let seeds = env("SEEDS").unwrap_or(5.0) as u64;
+    for seed in 0..seeds {
         match discover_and_compare_with(&world, tour_config(&world), seed) {
             Ok(d) => println!(
                 "seed {seed}: exact, {} iterations, {} passes, {} rest probes, {:.1} s robot time, play {:.4} m",

@@ -63,6 +63,11 @@ impl ArcPath {
         self.s_m.partition_point(|&x| x <= s_m).saturating_sub(1)
     }
 
+    /// The last kept point taken at or before pass sample `i`.
+    pub(super) fn of_sample(&self, i: usize) -> usize {
+        self.sample.partition_point(|&k| k <= i).saturating_sub(1)
+    }
+
     /// The arc length so far, in m.
     pub(super) fn length_m(&self) -> f64 {
         self.s_m.last().copied().unwrap_or(0.0)

@@ -77,6 +77,9 @@ struct Segment {
     /// chord before it, and the arc length at which it was found. It is placed a chord later, once the
     /// pass runs along the corridor after it ([`Segment::line`]).
     corner_pending: Option<(usize, usize, usize, f64)>,
+    /// A divergence found and not yet placed: its sample, the earlier path's centre line
+    /// there, and the arc length at which it was found.
+    junction_pending: Option<(usize, Option<(Vec3, Vec3)>, f64)>,
     /// The unit vectors of the translational search directions.
     axes: Vec<Vec3>,
     /// Places the goal signal marks.
@@ -720,6 +723,7 @@ impl Run<'_> {
             inside: Some(start_place),
             leaves: Vec::new(),
             corner_pending: None,
+            junction_pending: None,
             axes: self
                 .tour_directions()
                 .iter()
@@ -797,41 +801,60 @@ impl Run<'_> {
                             .nearest_visible(&s.pose, &s.wrench.force_n, path_tol, lever, wall_n)
                             .is_some();
                         let event = seg.paths.update(on, seg.arc.length_m(), i);
-                        if let (None, Some(PathEvent::Diverged(j) | PathEvent::Rejoined(j))) =
-                            (seg.end, event)
-                        {
-                            // The junction is where the earlier path's corridor and this
-                            // pass's branch cross: the branch is where the pass is now after
-                            // a divergence, and where it came from before a rejoin.
-                            let here = seg.poses[j].0;
-                            let branch = match event {
-                                Some(PathEvent::Rejoined(_)) => {
-                                    let s_j = seg.arc.s_m[seg.arc.at(s_now - path_tol)];
-                                    let k = seg.arc.sample[seg.arc.at(s_j - corner_chord)];
-                                    seg.line(k, j, half_play, wall_n)
-                                }
-                                _ => seg.line(last, i, half_play, wall_n),
-                            };
-                            let pose = match run.index.nearest_visible(
-                                &here,
-                                &seg.poses[j].2,
-                                path_tol,
-                                lever,
-                                wall_n,
-                            ) {
-                                Some(q) => {
-                                    let earlier = centre_line(
+                        // The junction is where the earlier path's corridor and this pass's
+                        // branch cross. The earlier path's centre line is taken where the
+                        // pass left or met it.
+                        let earlier_line = |j: usize| {
+                            let (here, _, f) = seg.poses[j];
+                            run.index
+                                .nearest_visible(&here, &f, path_tol, lever, wall_n)
+                                .map(|q| {
+                                    centre_line(
                                         &q.0.position_m,
                                         &snap(&q.1, &seg.axes),
                                         &q.2,
                                         half_play,
                                         wall_n,
-                                    );
-                                    cross_at(&here, earlier, branch)
-                                }
-                                None => here,
-                            };
-                            seg.end = new_node(run, pose, j, false);
+                                    )
+                                })
+                        };
+                        match (seg.end, event) {
+                            (None, Some(PathEvent::Diverged(j))) => {
+                                // The branch is measured once the pass has run a chord
+                                // along it.
+                                seg.junction_pending = Some((j, earlier_line(j), s_now));
+                            }
+                            (None, Some(PathEvent::Rejoined(j))) => {
+                                // The branch is the chord before the one that turns onto
+                                // the earlier path.
+                                let s_j = seg.arc.s_m[seg.arc.of_sample(j)];
+                                let a = seg.arc.sample[seg.arc.at(s_j - 2.0 * corner_chord)];
+                                let b = seg.arc.sample[seg.arc.at(s_j - corner_chord)];
+                                let here = seg.poses[j].0;
+                                let pose = match earlier_line(j) {
+                                    Some(e) => cross_at(
+                                        &here,
+                                        e,
+                                        seg.line(a, b.max(a + 1), half_play, wall_n),
+                                    ),
+                                    None => here,
+                                };
+                                seg.end = new_node(run, pose, j, false);
+                            }
+                            _ => {}
+                        }
+                        if let (None, Some((j, earlier, found))) = (seg.end, seg.junction_pending) {
+                            if s_now - found >= corner_chord {
+                                seg.junction_pending = None;
+                                let here = seg.poses[j].0;
+                                let pose = match earlier {
+                                    Some(e) => {
+                                        cross_at(&here, e, seg.line(last, i, half_play, wall_n))
+                                    }
+                                    None => here,
+                                };
+                                seg.end = new_node(run, pose, j, false);
+                            }
                         }
                     }
                 }

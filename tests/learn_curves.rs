@@ -268,3 +268,74 @@ proptest! {
         prop_assert!(quantile_sorted(&samples, lo).unwrap() <= quantile_sorted(&samples, hi).unwrap());
     }
 }
+
+/// The greedy curve is the oracle's walk after each episode: on the diamond a greedy walk
+/// that completes the task costs 2 or 4 edges (or the step limit when it does not), and
+/// `runs.csv` carries the same costs, so others can compute the measures anew.
+#[test]
+fn the_greedy_curve_and_runs_csv_carry_the_oracles_costs() {
+    let runs = batch(6, 8);
+    let band = BandConfig::default();
+    let greedy = runs.greedy_curve(&band).unwrap().expect("the oracle costs");
+    assert_eq!(greedy.episodes.len(), 15);
+    let limit = f64::from(runs.learner.max_steps_per_episode);
+    for (i, g) in greedy.episodes.iter().enumerate() {
+        let costs: Vec<f64> = runs
+            .runs
+            .iter()
+            .map(|r| r.greedy_cost[i].unwrap())
+            .map(|c| if c.is_finite() { c } else { limit })
+            .collect();
+        assert!(
+            costs.iter().all(|&c| c == 2.0 || c == 4.0 || c == limit),
+            "{costs:?}"
+        );
+        assert!((g.cost.mean - costs.iter().sum::<f64>() / 6.0).abs() < 1e-12);
+        // Optimal verdicts and costs agree.
+        for r in &runs.runs {
+            assert_eq!(r.greedy_optimal[i], Some(r.greedy_cost[i] == Some(2.0)));
+        }
+    }
+    let m = runs.metrics(2.0, &band).unwrap();
+    let curve = runs.curve(&band).unwrap();
+    let within = |x: f64| x <= 3.0;
+    assert_eq!(
+        m.to_mean_optimum,
+        curve
+            .episodes
+            .iter()
+            .find(|e| within(e.edges.mean))
+            .map(|e| e.episode)
+    );
+    assert_eq!(
+        m.greedy_to_mean_optimum,
+        greedy
+            .episodes
+            .iter()
+            .find(|e| within(e.cost.mean))
+            .map(|e| e.episode)
+    );
+    let csv = curve_with_greedy_csv(&curve, Some(&greedy));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].ends_with(
+        ",success_rate,greedy_edges_mean,greedy_edges_p15,greedy_edges_p85,greedy_success_rate"
+    ));
+    assert_eq!(lines.len(), 16);
+    assert!(lines[1..].iter().all(|l| l.split(',').count() == 15));
+    let rows = runs_csv(&runs);
+    assert!(rows
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",greedy_optimal,greedy_edges"));
+    let r0 = &runs.runs[0];
+    let first = rows.lines().nth(1).unwrap();
+    let cost = match r0.greedy_cost[0].unwrap() {
+        c if c.is_finite() => c.to_string(),
+        _ => "inf".to_string(),
+    };
+    assert!(first.ends_with(&format!(",{cost}")), "{first}");
+    // No costs: the plain CSV columns and empty greedy ones.
+    let bare = curve_with_greedy_csv(&curve, None);
+    assert!(bare.lines().skip(1).all(|l| l.ends_with(",,,,")));
+}

@@ -340,16 +340,20 @@ impl<P: Plant> Oracle<WorldEnv<P>> for WorldOracle {
         &mut self,
         env: &mut WorldEnv<P>,
         table: &QTable,
-        _rng: &mut dyn RngCore,
+        rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, WorldEnvError> {
+        Ok(self.judge(env, table, rng)?.optimal)
+    }
+
+    fn judge(
+        &mut self,
+        env: &mut WorldEnv<P>,
+        table: &QTable,
+        _rng: &mut dyn RngCore,
+    ) -> Result<learn::Verdict, WorldEnvError> {
         let model = env.outcome_model();
         let start = env.start_state();
-        Ok(Some(model.greedy_meets(
-            table,
-            start,
-            self.stop_at_ties,
-            self.criterion,
-        )))
+        Ok(model.verdict(table, start, self.stop_at_ties, self.criterion))
     }
 }
 

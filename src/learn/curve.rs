@@ -48,6 +48,11 @@ pub struct RunRecord {
     pub episodes: Vec<EpisodeRecord>,
     /// The oracle's verdict on the greedy policy after each episode.
     pub greedy_optimal: Vec<Option<bool>>,
+    /// The greedy policy's cost in edges after each episode, as the oracle gave it
+    /// ([`Verdict::cost`](super::Verdict::cost): ∞ if it may never complete the task,
+    /// `None` if the oracle did not say).
+    #[serde(default)]
+    pub greedy_cost: Vec<Option<f64>>,
     /// The table at the end of the run.
     pub table: QTable,
 }
@@ -161,6 +166,7 @@ where
         let mut q = QLambda::new(*learner)?;
         let mut episodes = Vec::with_capacity(config.episodes as usize);
         let mut greedy_optimal = Vec::with_capacity(config.episodes as usize);
+        let mut greedy_cost = Vec::with_capacity(config.episodes as usize);
         for e in 0..config.episodes {
             observer.episode_started(run, e);
             let record = q.run_episode(&mut env, &mut learn_rng)?;
@@ -172,15 +178,17 @@ where
             observer.episode_finished(run, e, &record, reward);
             episodes.push(record);
             let verdict = oracle
-                .is_optimal(&mut env, q.table(), &mut judge_rng)
+                .judge(&mut env, q.table(), &mut judge_rng)
                 .map_err(LearnError::Environment)?;
-            greedy_optimal.push(verdict);
+            greedy_optimal.push(verdict.optimal);
+            greedy_cost.push(verdict.cost);
         }
         runs.push(RunRecord {
             run,
             seed,
             episodes,
             greedy_optimal,
+            greedy_cost,
             table: q.into_table(),
         });
         envs.push(env);
@@ -441,6 +449,7 @@ mod tests {
             seed: 0,
             episodes: Vec::new(),
             greedy_optimal: verdicts.to_vec(),
+            greedy_cost: Vec::new(),
             table: QTable::new(0.0),
         }
     }

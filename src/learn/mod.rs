@@ -42,6 +42,7 @@ mod curve;
 mod env;
 mod error;
 mod graph;
+mod metrics;
 mod output;
 mod qlambda;
 mod robust;
@@ -57,7 +58,13 @@ pub use curve::{
 pub use env::{ActionId, CostKind, Environment, StateId, StepCost, Transition};
 pub use error::{ConfigError, LearnError};
 pub use graph::{Edge, EdgeId, EdgeList, GraphEnv, GraphError, NodeId};
-pub use output::{curve_csv, plot_svg, runs_csv, PlotConfig, PlotSeries, ReferenceLine};
+pub use metrics::{
+    episodes_to_mean_optimum, mean_optimum_tolerance, GreedyCurve, GreedyStats, LearningMetrics,
+};
+pub use output::{
+    curve_csv, curve_with_greedy_csv, plot_bands_svg, plot_svg, runs_csv, BandSeries, PlotConfig,
+    PlotSeries, ReferenceLine,
+};
 pub use qlambda::{
     EpisodeEnd, EpisodeRecord, EpsilonGreedy, ExploreDecay, QLambda, QLambdaConfig, Reward,
     TraceKind,
@@ -66,5 +73,6 @@ pub use robust::{KnownOutcomes, OutcomeModel, PolicyCriterion};
 pub use table::QTable;
 pub use task::{GoalIndex, GoalSequence, SequenceOracle, TaskError};
 pub use walk::{
-    greedy_walk, replay, ModelOracle, OptimalCost, Oracle, Walk, WalkConfig, WalkEnd, WalkStep,
+    greedy_walk, replay, ModelOracle, OptimalCost, Oracle, Verdict, Walk, WalkConfig, WalkEnd,
+    WalkStep,
 };

@@ -10,8 +10,9 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::curve::{LearningCurve, Runs};
+use super::curve::{Band, BandConfig, LearningCurve, Runs};
 use super::env::CostKind;
+use super::metrics::GreedyCurve;
 
 /// A quantile as a percentile label: 0.15 → `p15`, 0.025 → `p2.5`.
 fn percentile_name(q: f64) -> String {
@@ -43,11 +44,47 @@ pub fn curve_csv(curve: &LearningCurve) -> String {
     out
 }
 
+/// [`curve_csv`] with the greedy walk's cost beside the executed one, per episode:
+/// `…, success_rate, greedy_edges_mean, greedy_edges_p15, greedy_edges_p85,
+/// greedy_success_rate` (empty where no oracle costed that episode's greedy policy).
+pub fn curve_with_greedy_csv(curve: &LearningCurve, greedy: Option<&GreedyCurve>) -> String {
+    let lo = percentile_name(curve.band.lower);
+    let hi = percentile_name(curve.band.upper);
+    let csv = curve_csv(curve);
+    let mut lines = csv.lines();
+    let mut out = String::new();
+    if let Some(header) = lines.next() {
+        let _ = writeln!(
+            out,
+            "{header},greedy_edges_mean,greedy_edges_{lo},greedy_edges_{hi},greedy_success_rate"
+        );
+    }
+    // One line per entry of `curve.episodes`, in order.
+    for (line, e) in lines.zip(&curve.episodes) {
+        out.push_str(line);
+        let g = greedy.and_then(|g| g.episodes.iter().find(|x| x.episode == e.episode));
+        match g {
+            Some(g) => {
+                let _ = writeln!(
+                    out,
+                    ",{},{},{},{}",
+                    g.cost.mean, g.cost.lower, g.cost.upper, g.success_rate
+                );
+            }
+            None => out.push_str(",,,,\n"),
+        }
+    }
+    out
+}
+
 /// Every episode of every run as CSV: `run, seed, episode, steps, edges, length_m,
-/// robot_time_s, goal_reached, greedy_optimal` (the last empty if the oracle did not judge).
+/// robot_time_s, goal_reached, greedy_optimal, greedy_edges` — the episode as executed, and
+/// the oracle's verdict on the greedy policy after it and that policy's cost in edges
+/// ([`Verdict`](super::Verdict): `inf` if it may never complete the task; either is empty if
+/// the oracle did not say). Enough to compute any measure of [`LearningMetrics`](super::LearningMetrics) anew.
 pub fn runs_csv(runs: &Runs) -> String {
     let mut out = String::from(
-        "run,seed,episode,steps,edges,length_m,robot_time_s,goal_reached,greedy_optimal\n",
+        "run,seed,episode,steps,edges,length_m,robot_time_s,goal_reached,greedy_optimal,greedy_edges\n",
     );
     for r in &runs.runs {
         for (i, e) in r.episodes.iter().enumerate() {
@@ -55,9 +92,14 @@ pub fn runs_csv(runs: &Runs) -> String {
                 Some(v) => v.to_string(),
                 None => String::new(),
             };
+            let cost = match r.greedy_cost.get(i).copied().flatten() {
+                Some(c) if c.is_finite() => c.to_string(),
+                Some(_) => "inf".to_string(),
+                None => String::new(),
+            };
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{cost}",
                 r.run.0,
                 r.seed,
                 i + 1,
@@ -202,6 +244,48 @@ pub fn plot_svg(
     references: &[ReferenceLine<'_>],
     config: &PlotConfig,
 ) -> String {
+    let points: Vec<Vec<(u32, Band)>> = series
+        .iter()
+        .map(|s| {
+            s.curve
+                .episodes
+                .iter()
+                .map(|e| (e.episode, *e.band(config.cost)))
+                .collect()
+        })
+        .collect();
+    let bands: Vec<BandSeries<'_>> = series
+        .iter()
+        .zip(&points)
+        .map(|(s, p)| BandSeries {
+            label: s.label,
+            band: s.curve.band,
+            points: p,
+        })
+        .collect();
+    plot_bands_svg(&bands, references, config)
+}
+
+/// One curve of a plot as (episode, band) points: a cost that is not an
+/// [`EpisodeStats`](super::EpisodeStats) component, such as the greedy walk's
+/// ([`GreedyCurve`](super::GreedyCurve)).
+#[derive(Clone, Copy, Debug)]
+pub struct BandSeries<'a> {
+    /// Legend entry.
+    pub label: &'a str,
+    /// The percentiles of the band, for the legend.
+    pub band: BandConfig,
+    /// (episode from 1, mean and band) in episode order.
+    pub points: &'a [(u32, Band)],
+}
+
+/// [`plot_svg`] of (episode, band) series; [`PlotConfig::cost`] serves only as the default
+/// y-axis label.
+pub fn plot_bands_svg(
+    series: &[BandSeries<'_>],
+    references: &[ReferenceLine<'_>],
+    config: &PlotConfig,
+) -> String {
     let kind = config.cost;
     let w = f64::from(config.width_px.max(200));
     let h = f64::from(config.height_px.max(150));
@@ -211,11 +295,8 @@ pub fn plot_svg(
     let finite = |v: f64| v.is_finite().then_some(v);
     let ys = series
         .iter()
-        .flat_map(|s| s.curve.episodes.iter())
-        .flat_map(|e| {
-            let b = e.band(kind);
-            [b.lower, b.upper, b.mean]
-        })
+        .flat_map(|s| s.points.iter())
+        .flat_map(|(_, b)| [b.lower, b.upper, b.mean])
         .chain(references.iter().map(|r| r.value))
         .filter_map(finite);
     let (y_min, y_max) = ys.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| {
@@ -234,7 +315,7 @@ pub fn plot_svg(
     let (y0, y1, y_step) = nice_axis(y_min, y_max, 6);
     let n_ep = series
         .iter()
-        .filter_map(|s| s.curve.episodes.last().map(|e| e.episode))
+        .filter_map(|s| s.points.last().map(|p| p.0))
         .max()
         .unwrap_or(1);
     let (x0, x1, x_step) = nice_axis(0.0, f64::from(n_ep.max(2)), 8);
@@ -320,25 +401,25 @@ pub fn plot_svg(
     let clip = |v: f64| v.clamp(y0, y1);
     for (i, ser) in series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        let eps = &ser.curve.episodes;
+        let eps = ser.points;
         if eps.is_empty() {
             continue;
         }
         let mut pts = String::new();
-        for e in eps {
+        for (episode, b) in eps {
             let _ = write!(
                 pts,
                 "{:.2},{:.2} ",
-                px(f64::from(e.episode)),
-                py(clip(e.band(kind).upper))
+                px(f64::from(*episode)),
+                py(clip(b.upper))
             );
         }
-        for e in eps.iter().rev() {
+        for (episode, b) in eps.iter().rev() {
             let _ = write!(
                 pts,
                 "{:.2},{:.2} ",
-                px(f64::from(e.episode)),
-                py(clip(e.band(kind).lower))
+                px(f64::from(*episode)),
+                py(clip(b.lower))
             );
         }
         let _ = writeln!(
@@ -361,14 +442,14 @@ pub fn plot_svg(
     }
     for (i, ser) in series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        let eps = &ser.curve.episodes;
+        let eps = ser.points;
         let mut pts = String::new();
-        for e in eps {
+        for (episode, b) in eps {
             let _ = write!(
                 pts,
                 "{:.2},{:.2} ",
-                px(f64::from(e.episode)),
-                py(clip(e.band(kind).mean))
+                px(f64::from(*episode)),
+                py(clip(b.mean))
             );
         }
         let _ = writeln!(
@@ -377,12 +458,12 @@ pub fn plot_svg(
             pts.trim_end()
         );
         if eps.len() <= 60 {
-            for e in eps {
+            for (episode, b) in eps {
                 let _ = writeln!(
                     s,
                     r#"<circle cx="{:.2}" cy="{:.2}" r="2.5" fill="{colour}"/>"#,
-                    px(f64::from(e.episode)),
-                    py(clip(e.band(kind).mean))
+                    px(f64::from(*episode)),
+                    py(clip(b.mean))
                 );
             }
         }
@@ -391,13 +472,9 @@ pub fn plot_svg(
     // Legend, top right inside the plot area.
     if entries > 0 {
         let pct = |q: f64| percentile_name(q)[1..].to_string();
-        let band_note = series.first().map(|s| {
-            format!(
-                " (mean, {}–{} %)",
-                pct(s.curve.band.lower),
-                pct(s.curve.band.upper)
-            )
-        });
+        let band_note = series
+            .first()
+            .map(|s| format!(" (mean, {}–{} %)", pct(s.band.lower), pct(s.band.upper)));
         let longest = series
             .iter()
             .map(|s| s.label.chars().count() + band_note.as_ref().map_or(0, |n| n.chars().count()))

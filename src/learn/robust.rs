@@ -52,6 +52,7 @@ use serde::{Deserialize, Serialize};
 
 use super::env::{ActionId, StateId};
 use super::table::QTable;
+use super::walk::Verdict;
 
 /// Value iteration stops when no value changes by more than this, in edges.
 const TOLERANCE: f64 = 1e-9;
@@ -239,9 +240,29 @@ impl OutcomeModel {
         stop_at_ties: bool,
         criterion: PolicyCriterion,
     ) -> bool {
-        match criterion {
-            PolicyCriterion::Optimal => self.greedy_is_optimal(table, start, stop_at_ties),
-            PolicyCriterion::Sure => self.policy_cost(table, start, stop_at_ties).is_some(),
+        self.verdict(table, start, stop_at_ties, criterion).optimal == Some(true)
+    }
+
+    /// [`OutcomeModel::greedy_meets`] with the greedy policy's expected cost in edges
+    /// ([`OutcomeModel::policy_cost`], ∞ where it may never reach a goal).
+    pub fn verdict(
+        &self,
+        table: &QTable,
+        start: StateId,
+        stop_at_ties: bool,
+        criterion: PolicyCriterion,
+    ) -> Verdict {
+        let cost = self.policy_cost(table, start, stop_at_ties);
+        let optimal = match criterion {
+            PolicyCriterion::Optimal => match (self.optimal_cost(start), cost) {
+                (Some(best), Some(pi)) => pi <= best + 1e-6, // as greedy_is_optimal
+                _ => false,
+            },
+            PolicyCriterion::Sure => cost.is_some(),
+        };
+        Verdict {
+            optimal: Some(optimal),
+            cost: Some(cost.unwrap_or(f64::INFINITY)),
         }
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::env::{ActionId, Environment, StateId, Transition};
 use super::robust::{KnownOutcomes, OutcomeModel, PolicyCriterion};
 use super::table::QTable;
-use super::walk::Oracle;
+use super::walk::{Oracle, Verdict};
 
 /// Index of a goal in a [`GoalSequence`], from 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -286,17 +286,21 @@ where
         &mut self,
         env: &mut GoalSequence<E, F>,
         table: &QTable,
-        _rng: &mut dyn RngCore,
+        rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, TaskError<E::Error>> {
+        Ok(self.judge(env, table, rng)?.optimal)
+    }
+
+    fn judge(
+        &mut self,
+        env: &mut GoalSequence<E, F>,
+        table: &QTable,
+        _rng: &mut dyn RngCore,
+    ) -> Result<Verdict, TaskError<E::Error>> {
         let inner_start = env.inner().start_state();
         let start = env.id(inner_start, env.advance(inner_start, 0))?;
         let model = env.lift(&env.inner().outcome_model());
-        Ok(Some(model.greedy_meets(
-            table,
-            start,
-            self.stop_at_ties,
-            self.criterion,
-        )))
+        Ok(model.verdict(table, start, self.stop_at_ties, self.criterion))
     }
 }
 

@@ -241,6 +241,32 @@ pub trait Oracle<E: Environment> {
         table: &QTable,
         rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, E::Error>;
+
+    /// The verdict on the greedy policy of `table` together with its cost, for the greedy
+    /// curve beside the executed one ([`Runs::greedy_curve`](super::Runs::greedy_curve)).
+    /// The default judges with [`Oracle::is_optimal`] and knows no cost.
+    fn judge(
+        &mut self,
+        env: &mut E,
+        table: &QTable,
+        rng: &mut dyn RngCore,
+    ) -> Result<Verdict, E::Error> {
+        Ok(Verdict {
+            optimal: self.is_optimal(env, table, rng)?,
+            cost: None,
+        })
+    }
+}
+
+/// What an [`Oracle`] says of the greedy policy after an episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// Optimal or not; `None` if the oracle does not judge.
+    pub optimal: Option<bool>,
+    /// The greedy policy's cost, in the oracle's cost unit (edges, on average where outcomes
+    /// are random): `Some(f64::INFINITY)` if it may never complete the task, `None` if the
+    /// oracle does not say.
+    pub cost: Option<f64>,
 }
 
 impl<E: Environment> Oracle<E> for () {
@@ -297,10 +323,25 @@ impl<E: Environment> Oracle<E> for OptimalCost {
         table: &QTable,
         rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, E::Error> {
+        Ok(self.judge(env, table, rng)?.optimal)
+    }
+
+    fn judge(
+        &mut self,
+        env: &mut E,
+        table: &QTable,
+        rng: &mut dyn RngCore,
+    ) -> Result<Verdict, E::Error> {
         let w = greedy_walk(env, table, &self.walk, rng)?;
-        Ok(Some(
-            w.reached_goal() && w.cost.get(self.kind) <= self.optimal + self.tolerance,
-        ))
+        let cost = w.cost.get(self.kind);
+        Ok(Verdict {
+            optimal: Some(w.reached_goal() && cost <= self.optimal + self.tolerance),
+            cost: Some(if w.reached_goal() {
+                cost
+            } else {
+                f64::INFINITY
+            }),
+        })
     }
 }
 
@@ -329,5 +370,19 @@ where
         rng: &mut dyn RngCore,
     ) -> Result<Option<bool>, E::Error> {
         Ok(self.judge.is_optimal(&mut self.model, table, rng)?)
+    }
+
+    fn judge(
+        &mut self,
+        _env: &mut E,
+        table: &QTable,
+        rng: &mut dyn RngCore,
+    ) -> Result<Verdict, E::Error> {
+        Ok(Oracle::<M>::judge(
+            &mut self.judge,
+            &mut self.model,
+            table,
+            rng,
+        )?)
     }
 }

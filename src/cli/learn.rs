@@ -19,9 +19,10 @@ use contex::graph::{
     WorldHash, WorldOracle,
 };
 use contex::learn::{
-    bfs_path, dijkstra_path, greedy_walk, plot_svg, replay, run_many_observed, Band, BandConfig,
-    ConvergenceSummary, CostKind, Environment, EpisodeObserver, GoalIndex, GoalSequence, GraphEnv,
-    KnownOutcomes, LearningCurve, NodeId, OptimalCost, PlotConfig, PlotSeries, PolicyCriterion,
+    bfs_path, curve_with_greedy_csv, dijkstra_path, greedy_walk, plot_bands_svg, replay,
+    run_many_observed, runs_csv, Band, BandConfig, BandSeries, ConvergenceSummary, CostKind,
+    Environment, EpisodeObserver, GoalIndex, GoalSequence, GraphEnv, GreedyCurve, KnownOutcomes,
+    LearningCurve, LearningMetrics, NodeId, OptimalCost, PlotConfig, PolicyCriterion,
     QLambdaConfig, QTable, ReferenceLine, Reward, Runs, RunsConfig, SequenceOracle, StateId, Walk,
     WalkConfig,
 };
@@ -188,6 +189,10 @@ pub struct LearnArgs {
     /// Write the learning curve as an SVG plot.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Write every episode of every run as CSV (`contex::learn::runs_csv`): the episode as
+    /// executed, and the greedy policy's verdict and cost after it.
+    #[arg(long, value_name = "FILE.csv")]
+    runs_csv: Option<PathBuf>,
     /// Write every run's learned Q table as CSV (state, the node it stands for, action, edge,
     /// Q value, greedy or not).
     #[arg(long, value_name = "FILE.csv")]
@@ -234,7 +239,7 @@ pub struct SequenceGoals {
     pub name: String,
     stride: u32,
     /// `member[k][s]`: state s satisfies goal k.
-    member: std::rc::Rc<Vec<Vec<bool>>>,
+    member: std::sync::Arc<Vec<Vec<bool>>>,
 }
 
 impl SequenceGoals {
@@ -270,7 +275,7 @@ impl SequenceGoals {
         Ok(SequenceGoals {
             name: name.to_string(),
             stride,
-            member: std::rc::Rc::new(member),
+            member: std::sync::Arc::new(member),
         })
     }
 
@@ -358,15 +363,71 @@ pub struct LearnOutcome {
     pub transitions: TransitionCounts,
     /// Run 0's greedy walk after learning.
     pub walk: Option<WalkReport>,
+    /// Every run's greedy walk after learning, in run order.
+    pub walks: Vec<WalkReport>,
+    /// The walk most runs took after learning, and how many took it.
+    pub common_walk: Option<CommonWalk>,
+    /// The measures comparable with Simonič 2024 beside "optimal and stays so"
+    /// (`contex::learn::LearningMetrics`), against the optimum of `optimal_expected_edges`
+    /// where there is one, else `optimal_edges` (flat Q-learning: the walk in grid cells).
+    pub metrics: Option<LearningMetrics>,
     /// The learning curve.
     #[serde(skip)]
     pub curve: Option<LearningCurve>,
+    /// The greedy walk's cost per episode, beside the executed cost of `curve`.
+    #[serde(skip)]
+    pub greedy_curve: Option<GreedyCurve>,
+    /// Every run's episodes, for `runs.csv`.
+    #[serde(skip)]
+    pub runs_record: Option<Runs>,
+    /// The optimum the metrics are measured against when it is not the graph's (flat
+    /// Q-learning counts grid cells).
+    #[serde(skip)]
+    metric_optimum: Option<f64>,
     /// Each run's learned table.
     #[serde(skip)]
     pub tables: Vec<contex::learn::QTable>,
 }
 
+/// A walk several runs share.
+#[derive(Clone, Debug, Serialize)]
+pub struct CommonWalk {
+    /// The walk (as the first run that took it walked it).
+    pub walk: WalkReport,
+    /// Runs whose greedy walk visited the same nodes by the same edges.
+    pub runs: u32,
+}
+
+/// The most common of `walks` (same nodes, same edges); among equally common ones the one
+/// an earlier run took. `None` for no walks.
+pub fn common_walk(walks: &[WalkReport]) -> Option<CommonWalk> {
+    let same = |a: &WalkReport, b: &WalkReport| a.nodes == b.nodes && a.edges == b.edges;
+    let mut best: Option<(usize, u32)> = None;
+    for (i, w) in walks.iter().enumerate() {
+        let n = walks.iter().filter(|v| same(v, w)).count() as u32;
+        if best.is_none_or(|(_, m)| n > m) {
+            best = Some((i, n));
+        }
+    }
+    best.map(|(i, runs)| CommonWalk {
+        walk: walks[i].clone(),
+        runs,
+    })
+}
+
 impl LearnOutcome {
+    /// The measures of the finished batch and the most common walk.
+    fn measure(&mut self) {
+        self.common_walk = common_walk(&self.walks);
+        let optimum = self
+            .metric_optimum
+            .or(self.optimal_expected_edges)
+            .or(self.optimal_edges.map(f64::from));
+        if let (Some(runs), Some(optimal)) = (&self.runs_record, optimum) {
+            self.metrics = runs.metrics(optimal, &BandConfig::default()).ok();
+        }
+    }
+
     /// The outcome of `plan` before anything was learned: what it is about, no results yet.
     fn before(
         plan: &LearnPlan,
@@ -396,7 +457,13 @@ impl LearnOutcome {
             robot_time_to_converge_s: None,
             transitions: TransitionCounts::default(),
             walk: None,
+            walks: Vec::new(),
+            common_walk: None,
+            metrics: None,
             curve: None,
+            greedy_curve: None,
+            runs_record: None,
+            metric_optimum: None,
             tables: Vec::new(),
         }
     }
@@ -708,9 +775,22 @@ pub fn learn_observed(
     tap: &Tap,
     observer: &mut dyn EpisodeObserver,
 ) -> Result<LearnOutcome> {
-    if let Some(goals) = &plan.task {
-        return learn_sequence(graph, world, plan, goals, tap, observer);
-    }
+    let mut outcome = match &plan.task {
+        Some(goals) => learn_sequence(graph, world, plan, goals, tap, observer)?,
+        None => learn_single(graph, world, plan, tap, observer)?,
+    };
+    outcome.measure();
+    Ok(outcome)
+}
+
+/// [`learn_observed`] for the graph's targets.
+fn learn_single(
+    graph: &TaskGraph,
+    world: Option<&WorldDef>,
+    plan: &LearnPlan,
+    tap: &Tap,
+    observer: &mut dyn EpisodeObserver,
+) -> Result<LearnOutcome> {
     let view = graph.to_learn();
     if view.targets.is_empty() {
         bail!("the task graph has no target node: discovery never saw the goal signal, so there is nothing to learn");
@@ -773,19 +853,14 @@ pub fn learn_observed(
                     }
                     _ => replay(&mut penv.clone(), &actions, &mut walk_rng)?,
                 };
-                if walk.reached_goal() {
-                    outcome.final_successes += 1;
-                }
                 times.push(walk.cost.robot_time_s);
-                if r == 0 {
-                    let pnode = |s: u32| pview.graph_node(contex::learn::NodeId(s)).map(|n| n.0);
-                    let pedge = |a: u32| {
-                        pview
-                            .graph_edge(contex::learn::EdgeId(a))
-                            .map_or(u32::MAX, |e| e.0)
-                    };
-                    outcome.walk = Some(walk_report(&walk, pnode, pedge));
-                }
+                let pnode = |s: u32| pview.graph_node(contex::learn::NodeId(s)).map(|n| n.0);
+                let pedge = |a: u32| {
+                    pview
+                        .graph_edge(contex::learn::EdgeId(a))
+                        .map_or(u32::MAX, |e| e.0)
+                };
+                record_walk(&mut outcome, r as usize, &walk, &pnode, &pedge);
             }
             outcome.robot_time_s = Band::of(&times, &band);
         }
@@ -908,6 +983,7 @@ pub fn learn_observed(
                 &mut rng,
             )?;
             finish(&mut outcome, &runs, &band);
+            outcome.metric_optimum = (cells != u32::MAX).then_some(f64::from(cells));
             for (r, (run, env)) in runs.runs.iter().zip(envs.iter_mut()).enumerate() {
                 let walk = greedy_walk(
                     env,
@@ -915,12 +991,7 @@ pub fn learn_observed(
                     &WalkConfig::default(),
                     &mut ChaCha8Rng::seed_from_u64(run.seed),
                 )?;
-                if walk.reached_goal() {
-                    outcome.final_successes += 1;
-                }
-                if r == 0 {
-                    outcome.walk = Some(walk_report(&walk, Some, |a| a));
-                }
+                record_walk(&mut outcome, r, &walk, &Some, &|a| a);
             }
         }
     }
@@ -982,11 +1053,8 @@ fn learn_sequence(
                 let mut task = pgoals.wrap(env)?;
                 let walk = replay(&mut task, &actions, &mut walk_rng)?;
                 add_counts(&mut outcome.transitions, task.inner().counts());
-                outcome.final_successes += u32::from(walk.reached_goal());
                 times.push(walk.cost.robot_time_s);
-                if r == 0 {
-                    outcome.walk = Some(report_walk(&pview, Some(&pgoals), &walk));
-                }
+                record_report(&mut outcome, r as usize, report_walk(&pview, Some(&pgoals), &walk));
             }
             outcome.robot_time_s = Band::of(&times, &band);
         }
@@ -1078,12 +1146,15 @@ fn add_counts(sum: &mut TransitionCounts, c: TransitionCounts) {
 fn record_report(outcome: &mut LearnOutcome, r: usize, walk: WalkReport) {
     outcome.final_successes += u32::from(walk.success);
     if r == 0 {
-        outcome.walk = Some(walk);
+        outcome.walk = Some(walk.clone());
     }
+    outcome.walks.push(walk);
 }
 
 fn finish(outcome: &mut LearnOutcome, runs: &Runs, band: &BandConfig) {
     outcome.curve = runs.curve(band).ok();
+    outcome.greedy_curve = runs.greedy_curve(band).ok().flatten();
+    outcome.runs_record = Some(runs.clone());
     outcome.tables = runs.runs.iter().map(|r| r.table.clone()).collect();
     outcome.convergence = runs.convergence(band).ok();
     let (total, to_converge) = robot_times(runs);
@@ -1098,37 +1169,55 @@ fn record_walk(
     node_of: &impl Fn(u32) -> Option<u32>,
     edge_of: &impl Fn(u32) -> u32,
 ) {
-    if walk.reached_goal() {
-        outcome.final_successes += 1;
-    }
-    if r == 0 {
-        outcome.walk = Some(walk_report(walk, node_of, edge_of));
-    }
+    record_report(outcome, r, walk_report(walk, node_of, edge_of));
 }
 
-/// The SVG plot of a batch: edges per episode, mean and 70 % band, optimal as a dashed line.
+/// The SVG plot of a batch: edges per episode as executed (exploration included) and of the
+/// greedy walk after each episode, mean and 70 % band over runs, the optimum as a dashed
+/// line.
 pub fn plot(outcome: &LearnOutcome, title: &str) -> Option<String> {
     let curve = outcome.curve.as_ref()?;
     let label = format!(
-        "{} ({} mode), mean and 70 % band over {} runs",
+        "{} ({} mode), executed, over {} runs",
         outcome.algo.label(),
         outcome.mode.label(),
         outcome.runs
     );
-    let optimal = outcome.optimal_edges.map(f64::from);
+    let executed: Vec<(u32, Band)> = curve
+        .episodes
+        .iter()
+        .map(|e| (e.episode, e.edges))
+        .collect();
+    let greedy = outcome.greedy_curve.as_ref().map(GreedyCurve::points);
+    let mut series = vec![BandSeries {
+        label: &label,
+        band: curve.band,
+        points: &executed,
+    }];
+    if let (Some(points), Some(g)) = (&greedy, &outcome.greedy_curve) {
+        series.push(BandSeries {
+            label: "greedy walk after the episode",
+            band: g.band,
+            points,
+        });
+    }
+    let optimal = outcome
+        .metrics
+        .map(|m| m.optimal)
+        .or(outcome.optimal_edges.map(f64::from));
     let refs: Vec<ReferenceLine> = optimal
         .iter()
-        .filter(|_| outcome.algo != Algo::FlatQ)
         .map(|&v| ReferenceLine {
-            label: "optimal walk",
+            label: if outcome.algo == Algo::FlatQ {
+                "optimal walk, in cells"
+            } else {
+                "optimal walk"
+            },
             value: v,
         })
         .collect();
-    Some(plot_svg(
-        &[PlotSeries {
-            label: &label,
-            curve,
-        }],
+    Some(plot_bands_svg(
+        &series,
         &refs,
         &PlotConfig {
             title: title.to_string(),
@@ -1200,8 +1289,11 @@ pub fn summary_text(o: &LearnOutcome) -> String {
             "  optimal policy over the outcomes seen in the world: {e:.2} edges on average"
         );
     }
+    if let Some(m) = &o.metrics {
+        s.push_str(&metrics_text(m));
+    }
     if o.algo != Algo::ShortestPath {
-        let _ = writeln!(s, "  {}", fmt_conv(&o.convergence));
+        let _ = writeln!(s, "  optimal and stays so: {}", fmt_conv(&o.convergence));
         let _ = writeln!(
             s,
             "  robot time while learning: {}",
@@ -1232,26 +1324,59 @@ pub fn summary_text(o: &LearnOutcome) -> String {
         "  greedy policy executed after learning: {}/{} runs complete the task",
         o.final_successes, o.runs
     );
-    if let Some(w) = &o.walk {
-        let nodes: Vec<String> = w
-            .nodes
-            .iter()
-            .map(|n| n.map_or("?".into(), |n| format!("n{n}")))
-            .collect();
+    if let Some(c) = &o.common_walk {
         let _ = writeln!(
             s,
-            "  run 0's walk: {} ({}; {} edges, {:.3} m, {:.1} s)",
-            nodes.join(" -> "),
-            if w.success {
-                "goal reached".to_string()
-            } else {
-                format!("failed: {}", w.end)
-            },
-            w.edges_count,
-            w.length_m,
-            w.robot_time_s
+            "  most common walk ({}/{} runs): {}",
+            c.runs,
+            o.walks.len(),
+            walk_line(&c.walk)
         );
     }
+    s
+}
+
+/// A walk as `n0 -> n3 -> n5 (goal reached; 2 edges, 0.300 m, 6.0 s)`.
+pub fn walk_line(w: &WalkReport) -> String {
+    let nodes: Vec<String> = w
+        .nodes
+        .iter()
+        .map(|n| n.map_or("?".into(), |n| format!("n{n}")))
+        .collect();
+    format!(
+        "{} ({}; {} edges, {:.3} m, {:.1} s)",
+        nodes.join(" -> "),
+        if w.success {
+            "goal reached".to_string()
+        } else {
+            format!("failed: {}", w.end)
+        },
+        w.edges_count,
+        w.length_m,
+        w.robot_time_s
+    )
+}
+
+/// The measures of `m`, one per line.
+fn metrics_text(m: &LearningMetrics) -> String {
+    let ep = |x: Option<u32>| x.map_or("never".to_string(), |v| v.to_string());
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "  episodes to the optimum on average (mean cost within {:.1} of {:.2} edges): {} executed, {} greedy",
+        m.tolerance,
+        m.optimal,
+        ep(m.to_mean_optimum),
+        ep(m.greedy_to_mean_optimum)
+    );
+    let _ = writeln!(
+        s,
+        "  mean first-optimal episode: {} ({}/{} runs executed an optimal walk)",
+        m.first_optimal_mean
+            .map_or("never".to_string(), |v| format!("{v:.1}")),
+        m.first_optimal_runs,
+        m.runs
+    );
     s
 }
 
@@ -1300,7 +1425,10 @@ pub fn run(a: LearnArgs) -> Result<()> {
     let outcome = learn_observed(&graph, world.as_ref(), &plan, &tap, &mut watch)?;
     drop(watch);
     tap.finish()?;
-    let curve_csv = outcome.curve.as_ref().map(contex::learn::curve_csv);
+    let curve_csv = outcome
+        .curve
+        .as_ref()
+        .map(|c| curve_with_greedy_csv(c, outcome.greedy_curve.as_ref()));
     let svg = plot(
         &outcome,
         &format!("{}: {}", graph.config().world.name, outcome.algo.label()),
@@ -1321,11 +1449,17 @@ pub fn run(a: LearnArgs) -> Result<()> {
         let csv = q_table_csv(&graph, &outcome.tables, plan.task.as_ref());
         write_atomic(path, csv.as_bytes())?;
     }
+    if let Some(path) = &a.runs_csv {
+        let Some(runs) = &outcome.runs_record else {
+            bail!("--runs-csv: {} has no learning runs", a.algo.label())
+        };
+        write_atomic(path, runs_csv(runs).as_bytes())?;
+    }
     if a.json {
         print(&json(&outcome)?);
     } else {
         let mut s = summary_text(&outcome);
-        for p in [&a.csv, &a.plot, &a.q_table]
+        for p in [&a.csv, &a.plot, &a.q_table, &a.runs_csv]
             .into_iter()
             .flatten()
             .chain(a.record.files())

@@ -11,15 +11,16 @@ use serde::Serialize;
 
 use contex::dmp::DmpConfig;
 use contex::graph::{Discoverer, DotConfig, TaskGraph, WorldHash, WorldId};
-use contex::learn::curve_csv;
+use contex::learn::{curve_with_greedy_csv, runs_csv};
 use contex::record::{Event, Recorder, Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::explore::discovery_config_for;
 use super::learn::{
-    execute_policy, learn_observed, plot, q_table_csv, successes_by_draw, summary_text, Algo,
-    JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
+    execute_policy, learn_observed, plot, q_table_csv, successes_by_draw, summary_text, walk_line,
+    Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals,
+    WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -53,7 +54,8 @@ pub struct RunArgs {
     /// What "episodes to converge" asks of the greedy policy.
     #[arg(long, value_enum, default_value = "optimal")]
     judge: JudgeArg,
-    /// Write graph.ron, graph.dot, curve.csv, curve.svg, q_table.csv and summary.json here.
+    /// Write graph.ron, graph.dot, curve.csv, curve.svg, runs.csv, q_table.csv and
+    /// summary.json here.
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
     /// Print the summary as JSON.
@@ -223,7 +225,16 @@ pub fn run(a: RunArgs) -> Result<()> {
                     .learning
                     .curve
                     .as_ref()
-                    .map(curve_csv)
+                    .map(|c| curve_with_greedy_csv(c, summary.learning.greedy_curve.as_ref()))
+                    .unwrap_or_default(),
+            ),
+            (
+                "runs.csv",
+                summary
+                    .learning
+                    .runs_record
+                    .as_ref()
+                    .map(runs_csv)
                     .unwrap_or_default(),
             ),
             (
@@ -252,20 +263,10 @@ pub fn run(a: RunArgs) -> Result<()> {
         );
         s.push_str(&super::skill::leaf_lines(&summary.leaves));
         s.push_str(&summary_text(&summary.learning));
-        let e = &summary.execution;
-        let nodes: Vec<String> = e
-            .nodes
-            .iter()
-            .map(|n| n.map_or("?".into(), |n| format!("n{n}")))
-            .collect();
         let _ = writeln!(
             s,
-            "learned walk executed in the world: {} — {} ({} edges, {:.3} m, {:.1} s of robot time)",
-            nodes.join(" -> "),
-            if e.success { "success" } else { "FAILED" },
-            e.edges_count,
-            e.length_m,
-            e.robot_time_s
+            "run 0's policy executed in a fresh episode of the world: {}",
+            walk_line(&summary.execution)
         );
         if let Some([never, always]) = summary.successes_by_draw {
             let n = summary.learning.runs;

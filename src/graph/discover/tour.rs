@@ -61,6 +61,9 @@ enum SegmentEnd {
     Pass(StopReason),
 }
 
+/// A corridor's centre line: a point on it and its unit direction.
+type Line = (Vec3, Vec3);
+
 /// The rules' state during one segment (see [`super::monitor`]).
 struct Segment {
     arc: ArcPath,
@@ -79,7 +82,7 @@ struct Segment {
     corner_pending: Option<(usize, usize, usize, f64)>,
     /// A divergence found and not yet placed: its sample, the earlier path's centre line
     /// there, and the arc length at which it was found.
-    junction_pending: Option<(usize, Option<(Vec3, Vec3)>, f64)>,
+    junction_pending: Option<(usize, Option<Line>, f64)>,
     /// The unit vectors of the translational search directions.
     axes: Vec<Vec3>,
     /// Places the goal signal marks.

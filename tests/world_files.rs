@@ -750,3 +750,157 @@ fn a_spring_band_outside_the_slot_coordinates_is_named() {
         "{e}"
     );
 }
+
+/// Values whose simulation cost would be absurd (issue 20: runs that never end, aborts on
+/// allocation) are refused on load, each with one line naming file:line:col:field and the cap.
+#[test]
+fn absurd_values_are_refused_with_their_place_and_cap() {
+    let maze = maze_text();
+    let door = builtin_world("door").unwrap();
+    // (world, from, to, field, words the message must contain)
+    let cases: [(&str, &str, &str, &str, &str); 13] = [
+        (
+            &maze,
+            "start: (",
+            "sim: (control_period_s: 1e-7, max_substep_s: 1e-8),\n    start: (",
+            "sim.control_period_s",
+            "at least 0.00001 s",
+        ),
+        (
+            &maze,
+            "start: (",
+            "sim: (control_period_s: 0.001, max_substep_s: 1e-9),\n    start: (",
+            "sim.max_substep_s",
+            "at most 1000",
+        ),
+        (
+            &maze,
+            "[0.35, 0.05], // 2",
+            "[1e30, 0.05], // 2",
+            "mechanism.Slot.points[2][0]",
+            "within 100 m",
+        ),
+        (
+            &maze,
+            "[0.35, 0.05], // 2",
+            "[150.0, 0.05], // 2",
+            "mechanism.Slot.points[2][0]",
+            "within 100 m",
+        ),
+        (
+            &maze,
+            "clearance_m: 0.002",
+            "clearance_m: 1.0",
+            "mechanism.Slot.clearance_m",
+            "larger than the world",
+        ),
+        (
+            &maze,
+            "node_tolerance_m: 0.02",
+            "node_tolerance_m: 9e15",
+            "explore.node_tolerance_m",
+            "larger than the world",
+        ),
+        (
+            &maze,
+            "node_tolerance_m: 0.02,",
+            "node_tolerance_m: 0.02, path_tolerance_m: 5.0,",
+            "explore.path_tolerance_m",
+            "larger than the world",
+        ),
+        (
+            &maze,
+            "kappa: 0",
+            "kappa: 4294967295",
+            "explore.kappa",
+            "expected 0 to 16",
+        ),
+        (
+            &maze,
+            "directions: [\"+x\", \"-x\", \"+y\", \"-y\"]",
+            "directions: [\"+x\", \"-x\", \"+y\", \"-y\", \"+x\"]",
+            "explore.directions[4]",
+            "also item 0",
+        ),
+        (
+            &maze,
+            "probes: [\"+n\", \"-n\"]",
+            "probes: [\"+n\", \"-n\", \"-n\"]",
+            "explore.probes[2]",
+            "also item 1",
+        ),
+        (
+            &maze,
+            "directions: [\"+x\", \"-x\", \"+y\", \"-y\"]",
+            "directions: [\"+x\", \"-x\", \"+y\", \"-z\"]",
+            "explore.directions[3]",
+            "not a coordinate of the slot",
+        ),
+        (
+            door,
+            "kappa: 1",
+            "kappa: 17",
+            "explore.kappa",
+            "expected 0 to 16",
+        ),
+        (
+            door,
+            "start: (position_m: (0.58, 0.06, 1.0))",
+            "start: (position_m: (0.58, 0.06, 1e9))",
+            "start.position_m.2",
+            "within 100 m",
+        ),
+    ];
+    for (text, from, to, field, words) in cases {
+        assert!(text.contains(from), "`{from}`");
+        let t = text.replacen(from, to, 1);
+        let e = parse_world(&t, ORIGIN).expect_err(field).to_string();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(e.contains(&format!("field `{field}`: ")), "{field}: {e}");
+        assert!(e.contains(words), "{field}: {e}");
+        let loc = e.strip_prefix(&format!("{ORIGIN}:")).unwrap();
+        let mut parts = loc.splitn(3, ':');
+        let (l, c) = (parts.next().unwrap(), parts.next().unwrap());
+        assert!(
+            l.parse::<usize>().unwrap() > 0 && c.parse::<usize>().unwrap() > 0,
+            "{e}"
+        );
+    }
+}
+
+/// A goal inside the walls or outside every tube is refused (the ground truth would move it
+/// to the nearest corridor, and discovery would never see it).
+#[test]
+fn a_goal_outside_the_free_region_is_refused() {
+    // 50 mm inside the wall between the dead end (2,2)–(1,2) and the exit corridor.
+    for point in ["[0.30, 0.20]", "[5.0, 5.0]"] {
+        let t = edit(
+            "goal: Near(point: [0.35, 0.25]",
+            &format!("goal: Near(point: {point}"),
+        );
+        let e = broken(&t);
+        let (l, c) = pos_of(&t, point);
+        assert!(
+            e.starts_with(&format!("{ORIGIN}:{l}:{c}: field `goal.Near.point`: ")),
+            "{e}"
+        );
+        assert!(e.contains("inside the walls"), "{e}");
+    }
+    // Under `Ever`, too; a goal region that reaches a corridor is fine.
+    let t = edit(
+        "goal: Near(point: [0.35, 0.25], radius_m: 0.01)",
+        "goal: Ever(Near(point: [0.30, 0.20], radius_m: 0.01))",
+    );
+    assert!(broken(&t).contains("field `goal.Ever.Near.point`"));
+    let t = edit(
+        "goal: Near(point: [0.35, 0.25], radius_m: 0.01)",
+        "goal: Near(point: [0.35, 0.26], radius_m: 0.01)",
+    );
+    parse_world(&t, ORIGIN).unwrap();
+}
+
+/// The world's κ cap and the graph file's are one number.
+#[test]
+fn the_world_and_graph_kappa_caps_agree() {
+    assert_eq!(contex::world::MAX_KAPPA, contex::graph::MAX_KAPPA);
+}

@@ -35,13 +35,23 @@
 //!   meet), and the start inside the free region;
 //! - chains: axes non-zero, `min < max`, `initial` within the limits, the start at the grip;
 //! - gates and conditions: indices in range, points of the slot's dimension, probabilities in
-//!   [0, 1], blocks that fit the mechanism; `max_substep_s <= control_period_s`.
+//!   [0, 1], blocks that fit the mechanism; `max_substep_s <= control_period_s`;
+//! - a slot world's goal and task goals (`Near`, also under `Ever`) reach the free region:
+//!   the goal point lies within `clearance_m + radius_m` of a tube's centre line;
+//! - exploration hints: search directions, probes and pairs each listed once; in a slot
+//!   world every search direction moves along one of the slot's coordinates;
+//! - caps on what would make a run's cost absurd (a world passes them or is refused with
+//!   the cap in the message): [`MIN_CONTROL_PERIOD_S`], [`MAX_SUBSTEPS`], [`MAX_EXTENT_M`]
+//!   for the slot's span, the start and every place, [`MAX_KAPPA`], and tolerances and
+//!   clearance no larger than the world: `node_tolerance_m`, `path_tolerance_m` and
+//!   `clearance_m` at most the span of a slot's tube network (the diagonal of its centre
+//!   lines' bounding box, rotations as arc length), tolerances at most a chain's reach.
 
 use std::path::Path;
 
 use crate::world::schema::{
-    BlockDef, ChainDef, ConditionDef, DetentDef, GateDef, JointDef, MechanismDef, PoseDef, SlotDef,
-    TaskDef, TruthDef, WorldDef,
+    BlockDef, ChainDef, ConditionDef, DetentDef, GateDef, JointDef, JointKind, MechanismDef,
+    PoseDef, SlotDef, TaskDef, TruthDef, WorldDef,
 };
 
 /// Why a world could not be read, validated, generated or imported.
@@ -124,6 +134,23 @@ fn place(origin: &str, line: usize, col: usize) -> String {
         format!("{origin}:{line}:{col}")
     }
 }
+
+/// Smallest control period a world may have, in s: at 10 µs a second of robot time is
+/// already 10⁵ control steps, and an exploration of minutes takes hours.
+pub const MIN_CONTROL_PERIOD_S: f64 = 1e-5;
+
+/// Most integration substeps per control period (`control_period_s / max_substep_s`, default
+/// 2): more cost that many times the work per step.
+pub const MAX_SUBSTEPS: f64 = 1000.0;
+
+/// Largest extent of a world, in m: a slot's span (rotations as arc length on `lever_m`),
+/// `lever_m` itself, the start position, a chain's joint origins and prismatic limits, and
+/// the places goals, tasks and barriers name. A robot's workspace is a few metres.
+pub const MAX_EXTENT_M: f64 = 100.0;
+
+/// Largest history length κ (`explore.kappa`), the same as the graph file's
+/// (`graph::MAX_KAPPA`): the cost of discovery grows steeply with κ.
+pub const MAX_KAPPA: usize = 16;
 
 /// The names of the built-in worlds, in the order `contex world list` shows them.
 pub fn builtin_names() -> &'static [&'static str] {
@@ -772,6 +799,26 @@ fn validate(w: &WorldDef) -> Check {
             ),
         ));
     }
+    if s.control_period_s < MIN_CONTROL_PERIOD_S {
+        return Err(problem(
+            "sim.control_period_s",
+            format!(
+                "is {} s (expected at least {MIN_CONTROL_PERIOD_S} s; a robot's control period is about 0.001 s)",
+                s.control_period_s
+            ),
+        ));
+    }
+    let substeps = s.control_period_s / s.max_substep_s;
+    if substeps > MAX_SUBSTEPS {
+        return Err(problem(
+            "sim.max_substep_s",
+            format!(
+                "is {} s, {substeps:.0} substeps per control period (expected at most {MAX_SUBSTEPS}, max_substep_s >= {} s)",
+                s.max_substep_s,
+                s.control_period_s / MAX_SUBSTEPS
+            ),
+        ));
+    }
     positive("sim.max_penetration_m", s.max_penetration_m, "a depth in m")?;
     positive(
         "sim.max_speed_m_per_s",
@@ -840,6 +887,7 @@ fn validate(w: &WorldDef) -> Check {
     non_negative("noise.torque_nm", n.torque_nm, "a standard deviation in Nm")?;
 
     pose("start", &w.start)?;
+    within_extent("start.position_m", &w.start.position_m)?;
 
     let dims = match &w.mechanism {
         MechanismDef::Slot(slot) => {
@@ -866,6 +914,7 @@ fn validate(w: &WorldDef) -> Check {
         }
     }
     condition("goal", &w.goal, &dims)?;
+    reaches_free_region("goal", &w.goal, &dims)?;
 
     let e = &w.explore;
     if e.directions.is_empty() {
@@ -880,13 +929,54 @@ fn validate(w: &WorldDef) -> Check {
             "is empty (expected at least one probe, e.g. \"none\" or \"+n\")",
         ));
     }
+    listed_once("explore.directions", &e.directions, |d| format!("\"{d}\""))?;
+    listed_once("explore.probes", &e.probes, |p| format!("\"{p}\""))?;
+    listed_once("explore.pairs", &e.pairs, |(d, p)| {
+        format!("(\"{d}\", \"{p}\")")
+    })?;
+    if let Dims::Slot(slot) = &dims {
+        let named = e
+            .directions
+            .iter()
+            .enumerate()
+            .map(|(i, d)| (format!("explore.directions[{i}]"), d))
+            .chain(
+                e.pairs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (d, _))| (format!("explore.pairs[{i}].0"), d)),
+            );
+        for (f, d) in named {
+            if !slot.coords.contains(&d.coord) {
+                return Err(problem(
+                    f,
+                    format!(
+                        "`{d}` moves along {:?}, which is not a coordinate of the slot (expected a direction along one of {:?})",
+                        d.coord, slot.coords
+                    ),
+                ));
+            }
+        }
+    }
+    if e.kappa > MAX_KAPPA {
+        return Err(problem(
+            "explore.kappa",
+            format!(
+                "is {} (expected 0 to {MAX_KAPPA}: 0 for mazes and gears, 1 for a locked door)",
+                e.kappa
+            ),
+        ));
+    }
     positive(
         "explore.node_tolerance_m",
         e.node_tolerance_m,
         "a distance in m",
     )?;
+    let size = world_size_m(w);
+    at_most_world("explore.node_tolerance_m", e.node_tolerance_m, size)?;
     if let Some(t) = e.path_tolerance_m {
         positive("explore.path_tolerance_m", t, "a distance in m")?;
+        at_most_world("explore.path_tolerance_m", t, size)?;
     }
     if !(1..=1000).contains(&e.attempts) {
         return Err(problem(
@@ -907,6 +997,122 @@ fn validate(w: &WorldDef) -> Check {
         validate_truth(truth, w, &names)?;
     }
     validate_tasks(&w.tasks, &dims)
+}
+
+/// A value that is at most the world's size (`size`: its span or reach, in m).
+fn at_most_world(field: &str, v: f64, (size, what): (f64, &str)) -> Check {
+    if v > size {
+        return Err(problem(
+            field,
+            format!("is {v} m, larger than the world (expected at most {what}, {size:.4} m)"),
+        ));
+    }
+    Ok(())
+}
+
+/// The size tolerances are compared with, in m, and what it is.
+fn world_size_m(w: &WorldDef) -> (f64, &'static str) {
+    match &w.mechanism {
+        MechanismDef::Slot(slot) => (slot_span_m(slot), "the span of the slot's tubes"),
+        MechanismDef::Chain(chain) => {
+            let norm = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            let reach = chain
+                .joints
+                .iter()
+                .map(|j| {
+                    let stroke = match j.kind {
+                        JointKind::Prismatic => j.max - j.min,
+                        JointKind::Revolute => 0.0,
+                    };
+                    norm(&j.origin.position_m) + stroke
+                })
+                .sum::<f64>()
+                + norm(&chain.grip_in_last.position_m);
+            // A chain whose links all sit at its first joint has no reach to compare with.
+            if reach > 0.0 {
+                (reach, "the chain's reach")
+            } else {
+                (MAX_EXTENT_M, "the largest world extent")
+            }
+        }
+    }
+}
+
+/// The diagonal of the bounding box of a slot's points, in m (rotations as arc length).
+fn slot_span_m(slot: &SlotDef) -> f64 {
+    (0..slot.coords.len())
+        .map(|i| {
+            let (lo, hi) = slot
+                .points
+                .iter()
+                .filter_map(|p| p.get(i))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(*v), hi.max(*v))
+                });
+            if lo <= hi {
+                ((hi - lo) * slot.scale_m(i)).powi(2)
+            } else {
+                0.0
+            }
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Every item of a list at most once; `show` writes an item as the file does.
+fn listed_once<T: PartialEq>(field: &str, items: &[T], show: impl Fn(&T) -> String) -> Check {
+    for (i, x) in items.iter().enumerate() {
+        if let Some(j) = items[..i].iter().position(|y| y == x) {
+            return Err(problem(
+                format!("{field}[{i}]"),
+                format!(
+                    "{} is also item {j} (expected each item once; it would be explored twice)",
+                    show(x)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every component of a position within [`MAX_EXTENT_M`] of the origin.
+fn within_extent(field: &str, p: &[f64]) -> Check {
+    for (i, v) in p.iter().enumerate() {
+        if v.abs() > MAX_EXTENT_M {
+            return Err(problem(
+                format!("{field}.{i}"),
+                format!("is {v} m (expected within {MAX_EXTENT_M} m of the origin)"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A slot world's `Near` goal (also under `Ever`) must reach the free region: a goal point
+/// inside a wall is never reached by the robot, and the ground truth would move it.
+fn reaches_free_region(field: &str, goal: &ConditionDef, dims: &Dims) -> Check {
+    let Dims::Slot(slot) = dims else {
+        return Ok(());
+    };
+    match goal {
+        ConditionDef::Ever(inner) => reaches_free_region(&format!("{field}.Ever"), inner, dims),
+        ConditionDef::Near { point, radius_m } => {
+            let d = (0..slot.tubes.len())
+                .filter_map(|t| slot.project_on_tube(t, point).map(|(_, d)| d))
+                .fold(f64::INFINITY, f64::min);
+            let reach = slot.clearance_m + radius_m;
+            if d > reach {
+                return Err(problem(
+                    format!("{field}.Near.point"),
+                    format!(
+                        "{point:?} lies {d:.4} m from the nearest tube's centre line, so the goal region is inside the walls (expected within clearance_m + radius_m = {reach:.4} m of a tube)"
+                    ),
+                ));
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
 }
 
 fn validate_tasks(tasks: &[TaskDef], dims: &Dims) -> Check {
@@ -950,6 +1156,7 @@ fn validate_tasks(tasks: &[TaskDef], dims: &Dims) -> Check {
                 ));
             }
             condition(&gf, g, dims)?;
+            reaches_free_region(&gf, g, dims)?;
         }
     }
     Ok(())
@@ -989,6 +1196,12 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
         }
     }
     positive(&format!("{SLOT}.lever_m"), slot.lever_m, "a lever in m")?;
+    if slot.lever_m > MAX_EXTENT_M {
+        return Err(problem(
+            format!("{SLOT}.lever_m"),
+            format!("is {} m (expected at most {MAX_EXTENT_M} m)", slot.lever_m),
+        ));
+    }
     positive(
         &format!("{SLOT}.clearance_m"),
         slot.clearance_m,
@@ -1028,6 +1241,19 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
         }
     }
 
+    for (i, p) in slot.points.iter().enumerate() {
+        for (j, v) in p.iter().enumerate() {
+            if (v * slot.scale_m(j)).abs() > MAX_EXTENT_M {
+                return Err(problem(
+                    format!("{SLOT}.points[{i}][{j}]"),
+                    format!(
+                        "is {v}, {:.4e} m from the origin (expected within {MAX_EXTENT_M} m; rotations count as arc length on lever_m)",
+                        (v * slot.scale_m(j)).abs()
+                    ),
+                ));
+            }
+        }
+    }
     if slot.tubes.is_empty() {
         return Err(problem(
             format!("{SLOT}.tubes"),
@@ -1092,6 +1318,12 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
         ));
     };
     connected(slot, home)?;
+    let span = slot_span_m(slot);
+    at_most_world(
+        &format!("{SLOT}.clearance_m"),
+        slot.clearance_m,
+        (span, "the span of the slot's tubes"),
+    )?;
 
     let wall = &slot.wall;
     let wf = format!("{SLOT}.wall");
@@ -1249,6 +1481,10 @@ fn validate_chain(chain: &ChainDef, start: &PoseDef) -> Check {
         validate_joint(&format!("{CHAIN}.joints[{i}]"), j)?;
     }
     pose(&format!("{CHAIN}.grip_in_last"), &chain.grip_in_last)?;
+    within_extent(
+        &format!("{CHAIN}.grip_in_last.position_m"),
+        &chain.grip_in_last.position_m,
+    )?;
     // The TCP starts holding the grip; anything else would start with a huge grasp force.
     let initial: Vec<f64> = chain.joints.iter().map(|j| j.initial).collect();
     let grip = chain.grip_position_m(&initial);
@@ -1271,6 +1507,7 @@ fn validate_chain(chain: &ChainDef, start: &PoseDef) -> Check {
 
 fn validate_joint(f: &str, j: &JointDef) -> Check {
     pose(&format!("{f}.origin"), &j.origin)?;
+    within_extent(&format!("{f}.origin.position_m"), &j.origin.position_m)?;
     all_finite(&format!("{f}.axis"), &j.axis, "an axis component")?;
     if j.axis.iter().all(|v| *v == 0.0) {
         return Err(problem(
@@ -1288,6 +1525,16 @@ fn validate_joint(f: &str, j: &JointDef) -> Check {
                 j.min, j.max
             ),
         ));
+    }
+    if matches!(j.kind, JointKind::Prismatic) {
+        for (name, v) in [("min", j.min), ("max", j.max)] {
+            if v.abs() > MAX_EXTENT_M {
+                return Err(problem(
+                    format!("{f}.{name}"),
+                    format!("is {v} m (expected a prismatic limit within {MAX_EXTENT_M} m)"),
+                ));
+            }
+        }
     }
     finite(&format!("{f}.initial"), j.initial, "a joint value")?;
     if j.initial < j.min || j.initial > j.max {
@@ -1364,6 +1611,7 @@ fn validate_gate(f: &str, g: &GateDef, dims: &Dims) -> Check {
         ) => {
             let k = slot.coords.len();
             slot_point(&format!("{bf}.Barrier.at"), at, k)?;
+            in_world(&format!("{bf}.Barrier.at"), at, dims)?;
             slot_point(&format!("{bf}.Barrier.normal"), normal, k)?;
             if normal.iter().all(|v| *v == 0.0) {
                 return Err(problem(
@@ -1422,6 +1670,24 @@ fn slot_point(f: &str, p: &[f64], k: usize) -> Check {
     Ok(())
 }
 
+/// A place (slot coordinates, or a world position in a chain world) within
+/// [`MAX_EXTENT_M`] of the origin.
+fn in_world(f: &str, p: &[f64], dims: &Dims) -> Check {
+    for (j, v) in p.iter().enumerate() {
+        let scale = match dims {
+            Dims::Slot(slot) => slot.scale_m(j),
+            Dims::Chain(_) => 1.0,
+        };
+        if (v * scale).abs() > MAX_EXTENT_M {
+            return Err(problem(
+                format!("{f}[{j}]"),
+                format!("is {v} (expected within {MAX_EXTENT_M} m of the origin)"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn condition(f: &str, c: &ConditionDef, dims: &Dims) -> Check {
     match c {
         ConditionDef::JointAbove { joint, value } | ConditionDef::JointBelow { joint, value } => {
@@ -1446,6 +1712,7 @@ fn condition(f: &str, c: &ConditionDef, dims: &Dims) -> Check {
                 Dims::Chain(_) => 3,
             };
             slot_point(&format!("{f}.Near.point"), point, k)?;
+            in_world(&format!("{f}.Near.point"), point, dims)?;
             positive(&format!("{f}.Near.radius_m"), *radius_m, "a radius in m")
         }
         ConditionDef::Ever(inner) => condition(&format!("{f}.Ever"), inner, dims),

@@ -29,7 +29,8 @@ pub use cutting::{
 pub use fixtures::planar_slot_world;
 pub use load::{
     builtin_names, builtin_world, describe_ron_error, load_world, locate_field, parse_world,
-    path_at, resolve_world, validate_world, world_to_ron, RonErrorPlace, WorldError,
+    path_at, resolve_world, validate_world, world_to_ron, RonErrorPlace, WorldError, MAX_EXTENT_M,
+    MAX_KAPPA, MAX_SUBSTEPS, MIN_CONTROL_PERIOD_S,
 };
 pub use maze::{
     carve_maze, generate_maze, grid_to_world, parse_grid, MazeGrid, MazeSpec, GROOVE_CLEARANCE_M,

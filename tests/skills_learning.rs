@@ -225,6 +225,87 @@ fn malformed_or_unsafe_skill_files_are_rejected_with_file_line_and_field() {
     }
 }
 
+/// Budgets beyond the documented caps would abort allocating (`trials: 4294967295` asked for
+/// 137 GB) or run for days; they are refused with file, line and field, and the cap.
+#[test]
+fn skill_budgets_beyond_their_caps_are_refused_with_file_line_and_field() {
+    let cut = include_str!("../skills/cucumber-linear.skill.ron");
+    let door = include_str!("../skills/lever-door.skill.ron");
+    let line_in =
+        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let last_t = door
+        .lines()
+        .filter(|l| l.contains("(t_s: "))
+        .last()
+        .unwrap()
+        .trim()
+        .to_string();
+    let cases = [
+        (
+            cut.replace("trials: 10,", "trials: 4294967295,"),
+            "learner.trials",
+            "expected 1 to 10000",
+            line_in(cut, "trials: 10,"),
+        ),
+        (
+            cut.replace("episodes: 6,", "episodes: 10001,"),
+            "learner.episodes",
+            "expected 1 to 10000",
+            line_in(cut, "episodes: 6,"),
+        ),
+        (
+            cut.replace("evaluations: 3,", "evaluations: 1000000,"),
+            "evaluations",
+            "expected 1 to 1000",
+            line_in(cut, "evaluations: 3,"),
+        ),
+        (
+            cut.replace("max_duration_s: 10.0,", "max_duration_s: 1e9,"),
+            "task.spec.max_duration_s",
+            "at most 3600 s",
+            line_in(cut, "max_duration_s"),
+        ),
+        (
+            door.replace("rollouts: 10,", "rollouts: 4294967295,"),
+            "learner.rollouts",
+            "expected 1 to 10000",
+            line_in(door, "rollouts: 10,"),
+        ),
+    ];
+    for (bad, field, words, line) in cases {
+        let e = SkillFile::from_ron_str(&bad, "s.skill.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(
+            e.starts_with(&format!("s.skill.ron:{line}:")),
+            "{field}: {e}"
+        );
+        assert!(e.contains(&format!("field `{field}`")), "{field}: {e}");
+        assert!(e.contains(words), "{field}: {e}");
+    }
+    // A force profile of days: its last waypoint's time.
+    let t_last = last_t
+        .split("t_s: ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap();
+    let long = door.replacen(
+        &last_t,
+        &last_t.replacen(&format!("t_s: {t_last}"), "t_s: 1e7", 1),
+        1,
+    );
+    let e = SkillFile::from_ron_str(&long, "s.skill.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("field `task.path[") && e.contains("at most 3600 s"),
+        "{e}"
+    );
+}
+
 #[test]
 fn learned_skills_write_back_and_run() {
     let r = run(&skill("lever-door"), 2, false);

@@ -52,7 +52,8 @@ pub use reinforce::{
 pub use skill_file::{
     builtin_skill, builtin_skill_names, cutting_rollout, door_rollout, run_skill, train, train_on,
     train_recorded, EpisodeReport, LearnerSpec, SkillCost, SkillFile, SkillFileError, SkillPlant,
-    SkillTask, TrainError, TrainResult, WorldSource,
+    SkillTask, TrainError, TrainResult, WorldSource, MAX_EVALUATIONS, MAX_ROLLOUTS_PER_UPDATE,
+    MAX_ROLLOUT_S, MAX_UPDATES,
 };
 pub use tff::{
     Condition, ForceProfile, SafetyLimits, SafetyViolation, SetPoint, SpecError, StepObserver,

@@ -14,7 +14,9 @@
 //!
 //! A learned skill is the same file with the learned parameters in the task; `contex skill
 //! run` executes it. Malformed or unsafe files (an axis missing, no force limit, a NaN, a
-//! wrong parameter count) are rejected with the file, line, column and field.
+//! wrong parameter count) are rejected with the file, line, column and field, as are budgets
+//! beyond the documented caps ([`MAX_UPDATES`], [`MAX_ROLLOUTS_PER_UPDATE`],
+//! [`MAX_EVALUATIONS`], [`MAX_ROLLOUT_S`]), which would otherwise exhaust memory or run for days.
 //!
 //! **Evaluation.** After every update the noiseless policy (the mean θ, no exploration) is
 //! executed `evaluations` times on a separate plant with its own seed; it *succeeds* when
@@ -199,6 +201,20 @@ pub enum SkillFileError {
     },
 }
 
+/// Most updates (`learner.episodes`) a skill file may ask for.
+pub const MAX_UPDATES: usize = 10_000;
+
+/// Most roll-outs per update (`learner.trials`, `learner.rollouts`) a skill file may ask for:
+/// a batch is held in memory while it is weighted.
+pub const MAX_ROLLOUTS_PER_UPDATE: usize = 10_000;
+
+/// Most noiseless evaluation roll-outs after each update (`evaluations`).
+pub const MAX_EVALUATIONS: usize = 1_000;
+
+/// Longest robot time one roll-out may take, in s: a TFF specification's `max_duration_s`, a
+/// force profile's duration (its path's last time).
+pub const MAX_ROLLOUT_S: f64 = 3_600.0;
+
 /// What range a validated number must lie in.
 #[derive(Clone, Copy)]
 enum Bound {
@@ -249,9 +265,24 @@ impl At<'_> {
         Ok(())
     }
 
-    fn count(&self, field: &str, n: usize) -> Result<(), SkillFileError> {
+    /// A count from 1 to `cap`.
+    fn count(&self, field: &str, n: usize, cap: usize) -> Result<(), SkillFileError> {
         if n == 0 {
-            return Err(self.invalid(field, "is 0 (expected at least 1)"));
+            return Err(self.invalid(field, format!("is 0 (expected 1 to {cap})")));
+        }
+        if n > cap {
+            return Err(self.invalid(field, format!("is {n} (expected 1 to {cap})")));
+        }
+        Ok(())
+    }
+
+    /// A roll-out's robot time within [`MAX_ROLLOUT_S`].
+    fn duration(&self, field: &str, t_s: f64) -> Result<(), SkillFileError> {
+        if t_s > MAX_ROLLOUT_S {
+            return Err(self.invalid(
+                field,
+                format!("is {t_s} s (expected a roll-out of at most {MAX_ROLLOUT_S} s)"),
+            ));
         }
         Ok(())
     }
@@ -280,6 +311,7 @@ impl SkillFile {
         let task = match raw.task {
             RawTask::Tff { spec, policy } => {
                 let spec = validate_raw(spec, file, text, &["task", "spec"])?;
+                at.duration("task.spec.max_duration_s", spec.max_duration_s)?;
                 at.finite_all("task.policy.theta", policy.parameters(), Bound::Any)?;
                 policy
                     .build()
@@ -302,6 +334,9 @@ impl SkillFile {
                         other => ("task".to_string(), other.to_string()),
                     };
                     return Err(at.invalid(&field, message));
+                }
+                if let Some(last) = p.path.last() {
+                    at.duration(&format!("task.path[{}].t_s", p.path.len() - 1), last.t_s)?;
                 }
                 SkillTask::ForceProfile(p)
             }
@@ -343,13 +378,13 @@ impl SkillFile {
                 return Err(at.invalid("learner", "Power and Reinforce learn a Tff task's policy (expected Pi2 for a ForceProfile task)"))
             }
         };
-        at.count("learner.episodes", episodes)?;
-        at.count(batch_field, batch)?;
+        at.count("learner.episodes", episodes, MAX_UPDATES)?;
+        at.count(batch_field, batch, MAX_ROLLOUTS_PER_UPDATE)?;
         match (&raw.cost, &task) {
             (SkillCost::Cutting(_), SkillTask::Tff(_)) | (SkillCost::Door(_), SkillTask::ForceProfile(_)) => {}
             _ => return Err(at.invalid("cost", "does not fit the task (expected Cutting for a Tff task, Door for a ForceProfile task)")),
         }
-        at.count("evaluations", raw.evaluations)?;
+        at.count("evaluations", raw.evaluations, MAX_EVALUATIONS)?;
         Ok(SkillFile {
             name: raw.name,
             description: raw.description,

@@ -264,3 +264,133 @@ fn demo_import_of_a_truncated_file_fails_cleanly_and_writes_nothing() {
     let o = contex(&["demo", "import", file.to_str().unwrap(), "--topic", "/x"]);
     assert!(!o.status.success());
 }
+
+/// A minimal MCAP file on which the `mcap` crate (0.26) panics: the magic, then a Header
+/// record whose length field is 2⁶⁴ − 1, which overflows an index in the crate's linear
+/// reader ("range start index 9 out of range"). `record::read_pose_stream` checks record
+/// lengths before the crate reads them and catches a panic of the crate besides; once the
+/// crate checks its lengths itself, `the_mcap_crate_still_panics_on_an_overflowing_record_length`
+/// fails and both guards can go.
+const RECORD_LENGTH_OVERFLOW: &[u8] = include_bytes!("data/mcap_record_length_overflow.mcap");
+
+#[test]
+fn an_overflowing_record_length_is_a_clear_error_not_a_panic() {
+    let e = read_pose_stream(RECORD_LENGTH_OVERFLOW, "/demo/pose").unwrap_err();
+    assert!(matches!(e, ImportError::Mcap(_)), "{e:?}");
+    assert!(
+        e.to_string().contains("claims 18446744073709551615 bytes"),
+        "{e}"
+    );
+    // The same eight bytes set in a real recording: every record's length field.
+    let good = mcap_file(true);
+    let mut pos = 8;
+    let mut damaged = 0;
+    while pos + 9 <= good.len() - 8 {
+        let len = u64::from_le_bytes(good[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        let mut bad = good.clone();
+        bad[pos + 1..pos + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+        let r = std::panic::catch_unwind(|| read_pose_stream(&bad, "/demo/pose"));
+        let e = r.unwrap_or_else(|_| panic!("a panic with the length at byte {pos}"));
+        assert!(e.is_err(), "length at byte {pos}");
+        damaged += 1;
+        pos += 9 + len;
+    }
+    assert!(damaged > 3, "{damaged} records");
+}
+
+#[test]
+fn the_mcap_crate_still_panics_on_an_overflowing_record_length() {
+    let r = std::panic::catch_unwind(|| {
+        let stream = mcap::MessageStream::new(RECORD_LENGTH_OVERFLOW);
+        stream.map(|s| s.count()).ok()
+    });
+    assert!(
+        r.is_err(),
+        "the mcap crate reads the file without panicking now: the length check and catch_unwind in record/import.rs can go"
+    );
+}
+
+#[test]
+fn demo_import_of_an_overflowing_record_length_fails_with_one_line() {
+    let file = scratch("overflow.mcap");
+    std::fs::write(&file, RECORD_LENGTH_OVERFLOW).unwrap();
+    let o = contex(&[
+        "demo",
+        "import",
+        file.to_str().unwrap(),
+        "--topic",
+        "/demo/pose",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("overflow.mcap") && err.contains("claims"),
+        "{err}"
+    );
+}
+
+/// A pose stream whose stamps jump (one PoseStamped 21 years off) gave a DMP with a τ of 21
+/// years, and `demo replay` of it never ended. The jump is refused on import, naming the
+/// sample, and a DMP of such a τ is refused by `demo replay`.
+#[test]
+fn a_stream_whose_stamps_jump_is_refused_and_so_is_replaying_a_dmp_of_years() {
+    let mut w = mcap::WriteOptions::new()
+        .compression(None)
+        .create(Cursor::new(Vec::new()))
+        .unwrap();
+    let s = w
+        .add_schema(
+            "geometry_msgs/msg/PoseStamped",
+            "ros2msg",
+            POSE_STAMPED_MSG.as_bytes(),
+        )
+        .unwrap();
+    let ch = w
+        .add_channel(s, "/demo/pose", "cdr", &BTreeMap::new())
+        .unwrap();
+    for k in 0..=200 {
+        let mut data = pose_stamped_cdr(k, true);
+        if k == 200 {
+            // 21 years earlier.
+            let sec = STAMP0_S - 21 * 365 * 86_400;
+            data[4..8].copy_from_slice(&sec.to_le_bytes());
+        }
+        let t = 5_000_000_000 + k as u64 * 10_000_000;
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: k as u32,
+            log_time: t,
+            publish_time: t,
+        };
+        w.write_to_known_channel(&header, &data).unwrap();
+    }
+    w.finish().unwrap();
+    let bytes = w.into_inner().into_inner();
+    let e = read_pose_stream(&bytes, "/demo/pose").unwrap_err();
+    assert!(matches!(e, ImportError::TimeJump { .. }), "{e:?}");
+    assert!(
+        e.to_string().contains("from message 200 to message 0"),
+        "{e}"
+    );
+
+    // A DMP of a year, as an older import could write it, is not replayed.
+    let year = contex::dmp::CartesianDmp::fit(
+        &contex::dmp::PoseTrajectory {
+            times_s: vec![0.0, 1.0, 3.2e7],
+            poses: vec![contex::math::Pose::IDENTITY; 3],
+        },
+        &contex::dmp::DmpConfig::with_basis(5),
+    )
+    .unwrap();
+    let file = scratch("year.ron");
+    std::fs::write(&file, ron::to_string(&year).unwrap()).unwrap();
+    let o = contex(&["demo", "replay", file.to_str().unwrap(), "maze"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("tau_secs") && err.contains("at most 3600 s"),
+        "{err}"
+    );
+}

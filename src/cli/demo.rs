@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use contex::control::{impedance_wrench, FsFrame, ImpedanceConfig, ImpedanceGains};
 use contex::dmp::{rms_errors, CartesianDmp, DmpConfig};
-use contex::record::{read_pose_stream, PoseStreamEncoding};
+use contex::record::{read_pose_stream, PoseStreamEncoding, MAX_DEMO_DURATION_S};
 use contex::world::{resolve_world, Plant, Sim};
 
 use super::output::{json, print, write_atomic};
@@ -178,8 +178,19 @@ fn replay(a: ReplayArgs) -> Result<()> {
             e.code
         )
     })?;
-    if !(a.settle.is_finite() && a.settle >= 0.0) {
-        anyhow::bail!("--settle {}: expected a time ≥ 0 in s", a.settle);
+    if !(a.settle.is_finite() && (0.0..=MAX_DEMO_DURATION_S).contains(&a.settle)) {
+        anyhow::bail!(
+            "--settle {}: expected a time from 0 to {MAX_DEMO_DURATION_S} s",
+            a.settle
+        );
+    }
+    // A replay runs for τ of robot time; a DMP fitted to a stream with a wrong stamp can have
+    // a τ of years.
+    if dmp.tau_secs() > MAX_DEMO_DURATION_S {
+        anyhow::bail!(
+            "{name}: field `tau_secs`: is {} s (expected a DMP of at most {MAX_DEMO_DURATION_S} s to replay)",
+            dmp.tau_secs()
+        );
     }
     let (world, _) = resolve_world(&a.world)?;
     let mut sim = Sim::new(&world, a.seed);

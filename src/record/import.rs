@@ -13,8 +13,10 @@
 //! Sample times come from the messages' own stamps (`timestamp`, `header.stamp`); if all of
 //! them are zero, from the MCAP log times. Times are made relative to the first sample;
 //! messages are ordered by time, and a message with the same time as the one before it is
-//! dropped (counted in [`PoseStream::dropped`]). Compressed chunks are refused with a clear
-//! error, since contex is built without the compression codecs.
+//! dropped (counted in [`PoseStream::dropped`]). A stream whose stamps jump (a gap more than
+//! [`MAX_GAP_PER_MEDIAN_INTERVAL`] median intervals and [`MAX_GAP_FLOOR_S`] long) or that
+//! spans more than [`MAX_DEMO_DURATION_S`] is refused. Compressed chunks are refused with a
+//! clear error, since contex is built without the compression codecs.
 
 use crate::dmp::PoseTrajectory;
 use crate::math::{Pose, Quat, Vec3};
@@ -83,6 +85,14 @@ pub enum ImportError {
         /// What is wrong.
         message: String,
     },
+    /// The time stamps jump: one gap far longer than the others, or an absurd span.
+    #[error("topic `{topic}`: {message}")]
+    TimeJump {
+        /// The topic.
+        topic: String,
+        /// Where and by how much.
+        message: String,
+    },
     /// Too few distinct samples for a demonstration.
     #[error("topic `{topic}` has {count} pose sample(s) at distinct times; a demonstration needs at least 3")]
     TooFew {
@@ -96,13 +106,114 @@ pub enum ImportError {
 /// The first bytes of every MCAP file.
 const MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
+/// Opcode of an MCAP chunk record.
+const OP_CHUNK: u8 = 0x06;
+/// Opcode of the MCAP footer record, after which only the closing magic follows.
+const OP_FOOTER: u8 = 0x02;
+
+/// Largest gap between two consecutive samples of a demonstration, as a multiple of the
+/// median sample interval, before the stream counts as having a jump in its time stamps
+/// (and only if that gap is also longer than [`MAX_GAP_FLOOR_S`]).
+pub const MAX_GAP_PER_MEDIAN_INTERVAL: f64 = 1000.0;
+
+/// Gaps up to this long, in s, are never a jump (a demonstration paused for a moment).
+pub const MAX_GAP_FLOOR_S: f64 = 10.0;
+
+/// Longest demonstration, in s, that a pose stream may span: a DMP is replayed over its
+/// whole duration.
+pub const MAX_DEMO_DURATION_S: f64 = 3_600.0;
+
 /// Read the poses on `topic` of the MCAP file `bytes`.
+///
+/// No input makes this panic. The `mcap` crate (0.26) panics on some damaged files — a
+/// record whose length field is near 2⁶⁴ overflows an index in its linear reader — so the
+/// record lengths are checked first ([`check_record_lengths`]), and the crate's reading is
+/// also run under [`std::panic::catch_unwind`], which turns any other panic of the crate into
+/// an [`ImportError::Mcap`]. A release of the crate that checks its lengths itself would make
+/// both guards unnecessary; `tests/demo_import.rs` keeps a minimal file that panicked it.
 pub fn read_pose_stream(bytes: &[u8], topic: &str) -> Result<PoseStream, ImportError> {
     if !bytes.starts_with(MAGIC) {
         return Err(ImportError::Mcap(
             "it does not start with the MCAP magic bytes".into(),
         ));
     }
+    check_record_lengths(bytes).map_err(ImportError::Mcap)?;
+    // The closure only reads `bytes` and builds owned values, so nothing it touches is left
+    // half-changed by an unwind.
+    std::panic::catch_unwind(|| read_checked(bytes, topic)).unwrap_or_else(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(ImportError::Mcap(format!(
+            "the mcap reader failed on this file ({what}); the file is damaged"
+        )))
+    })
+}
+
+/// Walk the records of an MCAP file and check that every record's length, and inside an
+/// uncompressed chunk every inner record's length, fits in the bytes that remain.
+pub fn check_record_lengths(bytes: &[u8]) -> Result<(), String> {
+    let u64_at = |at: usize| -> Option<u64> {
+        bytes
+            .get(at..at.checked_add(8)?)
+            .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()))
+    };
+    let u32_at = |at: usize| -> Option<u32> {
+        bytes
+            .get(at..at.checked_add(4)?)
+            .map(|b| u32::from_le_bytes(b.try_into().unwrap_or_default()))
+    };
+    let mut pos = MAGIC.len();
+    // (start, end) of the record sequences to walk: the file, then each uncompressed chunk.
+    let mut regions = vec![(pos, bytes.len(), false)];
+    while let Some((start, end, in_chunk)) = regions.pop() {
+        pos = start;
+        while pos + 9 <= end {
+            let opcode = bytes[pos];
+            let Some(len) = u64_at(pos + 1) else { break };
+            let body = pos + 9;
+            let remaining = (end - body) as u64;
+            if len > remaining {
+                return Err(format!(
+                    "{}: the record at byte {pos} (opcode 0x{opcode:02x}{}) claims {len} bytes, but only {remaining} follow",
+                    if in_chunk { "the file is damaged" } else { "the file is truncated or damaged" },
+                    if in_chunk { ", inside a chunk" } else { "" }
+                ));
+            }
+            let next = body + len as usize;
+            if opcode == OP_CHUNK && !in_chunk {
+                // start time, end time, uncompressed size (8 each), uncompressed CRC (4),
+                // compression (u32 length + bytes), compressed size (8), records.
+                let Some(clen) = u32_at(body + 28) else { break };
+                let after_name = (body + 32).saturating_add(clen as usize);
+                let Some(records_len) = u64_at(after_name) else {
+                    return Err(format!(
+                        "the chunk at byte {pos} has a compression name of {clen} bytes, longer than the chunk"
+                    ));
+                };
+                let records = after_name + 8;
+                if records > next || records_len > (next - records) as u64 {
+                    return Err(format!(
+                        "the chunk at byte {pos} claims {records_len} bytes of records, more than its {len} bytes hold"
+                    ));
+                }
+                if clen == 0 {
+                    regions.push((records, records + records_len as usize, true));
+                }
+            }
+            if opcode == OP_FOOTER && !in_chunk {
+                break;
+            }
+            pos = next;
+        }
+    }
+    Ok(())
+}
+
+/// [`read_pose_stream`] on a file whose record lengths were checked.
+fn read_checked(bytes: &[u8], topic: &str) -> Result<PoseStream, ImportError> {
     let stream = ::mcap::MessageStream::new(bytes).map_err(|e| ImportError::Mcap(e.to_string()))?;
     let mut topics: Vec<String> = Vec::new();
     let mut encoding: Option<(PoseStreamEncoding, String)> = None;
@@ -154,15 +265,18 @@ pub fn read_pose_stream(bytes: &[u8], topic: &str) -> Result<PoseStream, ImportE
         });
     };
     let use_stamps = samples.iter().any(|s| s.0 != 0.0);
-    let mut timed: Vec<(f64, Pose)> = samples
+    // (time, pose, index of the message on the topic)
+    let mut timed: Vec<(f64, Pose, usize)> = samples
         .iter()
-        .map(|s| (if use_stamps { s.0 } else { s.1 }, s.2))
+        .enumerate()
+        .map(|(i, s)| (if use_stamps { s.0 } else { s.1 }, s.2, i))
         .collect();
     timed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    check_times(topic, &timed)?;
     let t0 = timed.first().map_or(0.0, |s| s.0);
     let mut trajectory = PoseTrajectory::with_capacity(timed.len());
     let mut dropped = 0;
-    for (t, p) in timed {
+    for (t, p, _) in timed {
         let t = t - t0;
         if trajectory.times_s.last().is_some_and(|last| t <= *last) {
             dropped += 1;
@@ -185,6 +299,45 @@ pub fn read_pose_stream(bytes: &[u8], topic: &str) -> Result<PoseStream, ImportE
         trajectory,
         dropped,
     })
+}
+
+/// Refuse a stream (sorted by time) whose time stamps jump: one gap far longer than the
+/// stream's typical sample interval (a stamp years off, a clock reset), or a span longer than
+/// [`MAX_DEMO_DURATION_S`]. Replaying such a demonstration would take that long.
+fn check_times(topic: &str, timed: &[(f64, Pose, usize)]) -> Result<(), ImportError> {
+    if timed.len() < 2 {
+        return Ok(());
+    }
+    let mut gaps: Vec<(f64, usize)> = timed
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| (w[1].0 - w[0].0, i))
+        .collect();
+    let span = timed[timed.len() - 1].0 - timed[0].0;
+    let (largest, at) = gaps
+        .iter()
+        .copied()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap_or((0.0, 0));
+    gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let median = gaps[gaps.len() / 2].0;
+    let limit = (median * MAX_GAP_PER_MEDIAN_INTERVAL).max(MAX_GAP_FLOOR_S);
+    let jump = |m: String| ImportError::TimeJump {
+        topic: topic.to_string(),
+        message: m,
+    };
+    if largest > limit {
+        let (a, b) = (timed[at].2, timed[at + 1].2);
+        return Err(jump(format!(
+            "the time stamps jump by {largest:.6e} s from message {a} to message {b} (from 0, in time order), while samples are typically {median:.6e} s apart (expected no gap longer than {limit} s: is a time stamp wrong?)"
+        )));
+    }
+    if !(span <= MAX_DEMO_DURATION_S) {
+        return Err(jump(format!(
+            "the samples span {span:.6e} s (expected a demonstration of at most {MAX_DEMO_DURATION_S} s)"
+        )));
+    }
+    Ok(())
 }
 
 /// Spell out the errors a damaged file gives.

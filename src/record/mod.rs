@@ -20,7 +20,10 @@ mod import;
 mod mcap;
 
 pub use self::feed::{Clock, Feed, Recording};
-pub use self::import::{read_pose_stream, ImportError, PoseStream, PoseStreamEncoding};
+pub use self::import::{
+    check_record_lengths, read_pose_stream, ImportError, PoseStream, PoseStreamEncoding,
+    MAX_DEMO_DURATION_S, MAX_GAP_FLOOR_S, MAX_GAP_PER_MEDIAN_INTERVAL,
+};
 pub use self::mcap::{McapRecorder, SCALAR_SCHEMA, SCHEMAS, WRENCHES_SCHEMA};
 
 use crate::control::{PathSample, StopReason};

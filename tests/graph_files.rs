@@ -1,6 +1,8 @@
 //! Task-graph files: the golden RON and DOT of the built-in maze, round trips of random
 //! graphs, and one-line errors for broken files.
 
+#[path = "common/cli.rs"]
+mod cli;
 mod graph_common;
 
 use contex::graph::{
@@ -202,6 +204,46 @@ fn nan_is_refused_with_its_field() {
     let e = load_err(&bad);
     assert!(matches!(e, GraphError::Syntax { .. }), "{e}");
     assert!(e.to_string().contains("weights"), "{e}");
+}
+
+/// A zero goal quaternion in a CDMP edge was normalised into NaN, so `export --format ron`
+/// wrote a file that contex then refused; now the file is refused on reading, with a place.
+#[test]
+fn a_zero_goal_quaternion_is_refused_on_reading_with_its_place() {
+    let text = std::fs::read_to_string(golden("example.ron")).unwrap();
+    let goal = "goal: (position_m: (0.15, 0.05, 0.0), orientation: (0.0, 0.0, 0.0, 1.0))";
+    assert!(text.contains(goal));
+    let bad = text.replacen(
+        goal,
+        "goal: (position_m: (0.15, 0.05, 0.0), orientation: (0.0, 0.0, 0.0, 0.0))",
+        1,
+    );
+    let e = load_err(&bad);
+    let msg = e.to_string();
+    assert!(
+        matches!(e, GraphError::Syntax { line, .. } if line > 1),
+        "{msg}"
+    );
+    assert!(msg.starts_with("g.ron:") && !msg.contains('\n'), "{msg}");
+    assert!(msg.contains("goal.orientation"), "{msg}");
+    assert!(!msg.contains("NaN"), "{msg}");
+    // The command line refuses it the same way and writes nothing.
+    let file = cli::scratch("graph-files", "zero-goal.ron");
+    std::fs::write(&file, &bad).unwrap();
+    let out = cli::scratch("graph-files", "zero-goal-out.ron");
+    let _ = std::fs::remove_file(&out);
+    let o = cli::contex(&[
+        "export",
+        file.to_str().unwrap(),
+        "--format",
+        "ron",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = cli::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(!out.exists());
 }
 
 #[test]

@@ -128,7 +128,8 @@ fn build(plan: &Plan, protos: &[TaskEdge]) -> TaskGraph {
         path_length_m: 0.25,
         nodes: g.node_count() as u32,
         edges: g.edge_count() as u32,
-        wall_clock_ms: 12,
+        // A graph file always holds 0 here (wall-clock time is not reproducible).
+        wall_clock_ms: 0,
     };
     g
 }

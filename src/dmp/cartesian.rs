@@ -206,6 +206,19 @@ impl CartesianDmp {
             if !finite {
                 return Err(DmpError::NonFiniteSample { sample: k });
             }
+            // Normalising a zero quaternion gives NaN, which would be written out as such.
+            let norm = p.orientation.coords.norm();
+            if norm < 1e-6 {
+                return Err(DmpError::InvalidParameter {
+                    field: if k == 0 {
+                        "start.orientation"
+                    } else {
+                        "goal.orientation"
+                    },
+                    value: norm,
+                    valid: "the norm of a rotation quaternion, near 1; (0, 0, 0, 0) is no rotation",
+                });
+            }
         }
         if !weights.iter().flatten().all(|w| w.is_finite()) {
             return Err(DmpError::InvalidParameter {

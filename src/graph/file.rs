@@ -19,6 +19,12 @@
 //! whatever field it does not know), then the format, then the values: ids unique, edges
 //! between existing nodes, histories of κ poses, every number finite, lengths and durations
 //! ≥ 0, quaternions unit, and each node's `kind` equal to what the graph gives.
+//!
+//! Nothing that differs between two runs of the same seed is written: `statistics.wall_clock_ms`
+//! is always 0 in a file (the field stays, so older files read).
+//!
+//! A CDMP edge whose start or goal quaternion is zero (or not finite) is refused when read,
+//! naming the file, line, column and field, rather than normalised into NaN.
 
 use std::path::Path;
 
@@ -98,7 +104,12 @@ impl TaskGraph {
             kappa: self.kappa(),
             lever_m: self.config().lever_m,
             start: self.start(),
-            statistics: self.statistics,
+            // Wall-clock time differs from run to run; a file written twice from the same
+            // seed must not. The time a run took is in its summary (`--json`, summary.json).
+            statistics: Statistics {
+                wall_clock_ms: 0,
+                ..self.statistics
+            },
             nodes: self
                 .nodes()
                 .map(|(id, n)| FileNode {

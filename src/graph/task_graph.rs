@@ -38,7 +38,8 @@ pub struct Statistics {
     pub nodes: u32,
     /// Edges found.
     pub edges: u32,
-    /// Wall-clock time of the discovery run, in ms (not reproducible; 0 when unknown).
+    /// Wall-clock time of the discovery run, in ms (not reproducible; 0 when unknown, and
+    /// always 0 in a graph file, so that the same seed writes the same bytes).
     pub wall_clock_ms: u64,
 }
 

@@ -3,6 +3,8 @@
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "common/tools.rs"]
+mod tools;
 use cli::*;
 use std::process::Command;
 
@@ -80,7 +82,7 @@ fn export_json_lists_the_same_nodes_as_world_check() {
 #[test]
 fn graphviz_renders_the_dot() {
     let Ok(status) = Command::new("dot").arg("-V").output() else {
-        eprintln!("skipped: Graphviz `dot` is not on PATH");
+        tools::tool_missing("Graphviz `dot`", "apt-get install graphviz");
         return;
     };
     assert!(status.status.success());

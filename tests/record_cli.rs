@@ -4,6 +4,8 @@
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "common/tools.rs"]
+mod tools;
 use cli::*;
 use std::process::{Command, Output};
 
@@ -341,7 +343,7 @@ fn record_a_short_run(option: &str, file: &std::path::Path) {
 #[test]
 fn rerun_mcap_check_accepts_a_run_recording() {
     let Some(cli) = rerun_cli() else {
-        eprintln!("skipped: no `rerun` on PATH (pip install rerun-sdk==0.36.3)");
+        tools::tool_missing("the `rerun` command", "pip install rerun-sdk==0.36.3");
         return;
     };
     let mcap = scratch("checked.mcap");
@@ -376,7 +378,7 @@ fn rerun_mcap_check_accepts_a_run_recording() {
 #[test]
 fn a_run_rrd_verifies_with_rerun() {
     let Some(cli) = rerun_cli() else {
-        eprintln!("skipped: no `rerun` on PATH (pip install rerun-sdk==0.36.3)");
+        tools::tool_missing("the `rerun` command", "pip install rerun-sdk==0.36.3");
         return;
     };
     let rrd = scratch("run.rrd");

@@ -12,6 +12,9 @@ use contex::record::{Decimate, Feed, McapRecorder, Recorder, SCHEMAS};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, Sim};
 
+#[path = "common/tools.rs"]
+mod tools;
+
 fn config_for(world: &WorldDef) -> DiscoveryConfig {
     let mut cfg = DiscoveryConfig {
         directions: world.explore.directions.clone(),
@@ -221,16 +224,14 @@ fn a_recording_into_a_missing_directory_names_it() {
 
 /// The Python `mcap` package (with its JSON decoding left to `json`) reads the file: summary,
 /// schemas, message counts, monotonic log times. Skips with a note when python3 or the
-/// package is missing; `.ci/run` installs it.
+/// package is missing, and fails then under `CI=true`; `.ci/run` installs it.
 #[test]
 fn the_python_mcap_package_reads_an_explore_recording() {
     let probe = Command::new("python3")
         .args(["-c", "import mcap.reader"])
         .output();
     if !probe.is_ok_and(|o| o.status.success()) {
-        eprintln!(
-            "note: python3 with the `mcap` package is not installed; skipping (pip install mcap)"
-        );
+        tools::tool_missing("python3 with the `mcap` package", "pip install mcap");
         return;
     }
     let dir = tempdir("python");

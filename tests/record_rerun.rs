@@ -2,7 +2,8 @@
 //! maze (CSF passes wall-following through it, then the task graph that discovery finds) is
 //! written by `RerunRecorder` and read back with the `rerun` command of the `rerun-sdk`
 //! Python package of the same version (`rerun rrd verify`, `rerun rrd print`). The test skips,
-//! saying so, where no `rerun` command is on `PATH` (`.ci/run` installs it).
+//! saying so, where no `rerun` command is on `PATH`, and fails there under `CI=true` (`.ci/run`
+//! installs it).
 //!
 //! `CONTEX_RRD_OUT=FILE` keeps a copy of the recording (for `scripts/rerun-screenshot`).
 #![cfg(feature = "rerun")]
@@ -18,6 +19,9 @@ use contex::record::{Event, RecordError, Recorder, RerunRecorder, Stamp};
 use contex::spec::{Direction, Probe};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, Sim};
+
+#[path = "common/tools.rs"]
+mod tools;
 
 fn config_for(world: &WorldDef) -> DiscoveryConfig {
     let mut cfg = DiscoveryConfig {
@@ -230,9 +234,7 @@ fn maze_recording_reads_back_with_rerun() {
     }
 
     let Some(cli) = rerun_cli() else {
-        println!(
-            "SKIPPED reading back: no `rerun` command on PATH (pip install rerun-sdk==0.36.3)"
-        );
+        tools::tool_missing("the `rerun` command", "pip install rerun-sdk==0.36.3");
         return;
     };
     let verify = Command::new(&cli)

@@ -233,11 +233,11 @@ impl CartesianDmp {
             tau_secs,
             start: Pose {
                 position_m: start.position_m,
-                orientation: renormalise(&start.orientation),
+                orientation: renormalise_visible(&start.orientation),
             },
             goal: Pose {
                 position_m: goal.position_m,
-                orientation: renormalise(&goal.orientation),
+                orientation: renormalise_visible(&goal.orientation),
             },
             weights,
             forcing_key: 0,
@@ -532,6 +532,16 @@ fn split(f: &[f64; 6]) -> (Vec3, Vec3) {
 
 /// Rescales a quaternion to unit norm, undoing the rounding drift of long products.
 #[inline]
+/// Renormalise only what is visibly off unit norm: renormalising a unit quaternion can move
+/// its last bit, so a DMP written and read back would not give the same bytes again.
+fn renormalise_visible(q: &Quat) -> Quat {
+    if (q.coords.norm() - 1.0).abs() > 1e-12 {
+        renormalise(q)
+    } else {
+        *q
+    }
+}
+
 fn renormalise(q: &Quat) -> Quat {
     Quat::new_normalize(q.into_inner())
 }

@@ -235,8 +235,7 @@ fn skill_budgets_beyond_their_caps_are_refused_with_file_line_and_field() {
         |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
     let last_t = door
         .lines()
-        .filter(|l| l.contains("(t_s: "))
-        .last()
+        .rfind(|l| l.contains("(t_s: "))
         .unwrap()
         .trim()
         .to_string();

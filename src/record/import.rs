@@ -332,7 +332,7 @@ fn check_times(topic: &str, timed: &[(f64, Pose, usize)]) -> Result<(), ImportEr
             "the time stamps jump by {largest:.6e} s from message {a} to message {b} (from 0, in time order), while samples are typically {median:.6e} s apart (expected no gap longer than {limit} s: is a time stamp wrong?)"
         )));
     }
-    if !(span <= MAX_DEMO_DURATION_S) {
+    if span.is_nan() || span > MAX_DEMO_DURATION_S {
         return Err(jump(format!(
             "the samples span {span:.6e} s (expected a demonstration of at most {MAX_DEMO_DURATION_S} s)"
         )));

@@ -42,12 +42,19 @@ fn run_lever_door(out: &Path) -> serde_json::Value {
 
 #[test]
 fn exploration_alone_does_not_open_the_lever_door() {
-    // Why the door needs a leaf skill: the discovered graph has no target.
+    // Why the door needs a leaf skill: the discovered graph has no target. `explore` writes
+    // its summary, lists the missing goal under `warnings` and exits 3.
     let o = contex()
         .args(["explore", "lever-door", "--seed", "0", "--json"])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("never saw the goal signal"));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let kinds: Vec<&str> = s["nodes"]
         .as_array()
@@ -56,6 +63,13 @@ fn exploration_alone_does_not_open_the_lever_door() {
         .map(|n| n["kind"].as_str().unwrap())
         .collect();
     assert!(!kinds.contains(&"Target"), "{kinds:?}");
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(1), "{s}");
+    // Accepted on request.
+    let o = contex()
+        .args(["explore", "lever-door", "--seed", "0", "--allow-no-goal"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 #[test]

@@ -944,6 +944,18 @@ impl PathIndex {
         ]
     }
 
+    /// The samples in the cell of `p` and in its 26 neighbours, cell by cell.
+    fn around(&self, p: &Vec3) -> impl Iterator<Item = &IndexedSample> + '_ {
+        let k = self.key(p);
+        (-1..=1)
+            .flat_map(move |dx| {
+                (-1..=1)
+                    .flat_map(move |dy| (-1..=1).map(move |dz| [k[0] + dx, k[1] + dy, k[2] + dz]))
+            })
+            .filter_map(move |c| self.cells.get(&c))
+            .flatten()
+    }
+
     fn insert(&mut self, pose: &Pose, tangent: Vec3, force_n: Vec3, pass: u32) {
         let k = self.key(&pose.position_m);
         self.cells
@@ -968,26 +980,14 @@ impl PathIndex {
             return;
         }
         let min_cos = FOLLOW_MAX_ANGLE_RAD.cos();
-        let k = self.key(&pose.position_m);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    for q in self
-                        .cells
-                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
-                        .into_iter()
-                        .flatten()
-                    {
-                        let c = tangent.dot(&q.1);
-                        if c.abs() < min_cos || pose_distance(pose, &q.0, lever_m) >= tol_m {
-                            continue;
-                        }
-                        let key = (q.3, c > 0.0);
-                        if !out.contains(&key) {
-                            out.push(key);
-                        }
-                    }
-                }
+        for q in self.around(&pose.position_m) {
+            let c = tangent.dot(&q.1);
+            if c.abs() < min_cos || pose_distance(pose, &q.0, lever_m) >= tol_m {
+                continue;
+            }
+            let key = (q.3, c > 0.0);
+            if !out.contains(&key) {
+                out.push(key);
             }
         }
     }
@@ -1044,45 +1044,19 @@ impl PathIndex {
 
     /// The earlier sample nearest to `pose` within one cell around it.
     fn nearest(&self, pose: &Pose, lever_m: f64) -> Option<Pose> {
-        let k = self.key(&pose.position_m);
         let mut best: Option<(f64, Pose)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    for q in self
-                        .cells
-                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
-                        .into_iter()
-                        .flatten()
-                    {
-                        let d = pose_distance(pose, &q.0, lever_m);
-                        if best.is_none_or(|(b, _)| d < b) {
-                            best = Some((d, q.0));
-                        }
-                    }
-                }
+        for q in self.around(&pose.position_m) {
+            let d = pose_distance(pose, &q.0, lever_m);
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, q.0));
             }
         }
         best.map(|(_, q)| q)
     }
 
     fn near(&self, pose: &Pose, tol_m: f64, lever_m: f64) -> bool {
-        let k = self.key(&pose.position_m);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if list
-                            .iter()
-                            .any(|q| pose_distance(pose, &q.0, lever_m) < tol_m)
-                        {
-                            return true;
-                        }
-                    }
-                }
-            }
-        }
-        false
+        self.around(&pose.position_m)
+            .any(|q| pose_distance(pose, &q.0, lever_m) < tol_m)
     }
 }
 

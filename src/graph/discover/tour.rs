@@ -146,34 +146,22 @@ impl PathIndex {
         lever_m: f64,
         wall_n: f64,
     ) -> Option<IndexedSample> {
-        let k = self.key(&pose.position_m);
         let c45 = std::f64::consts::FRAC_1_SQRT_2;
         let behind = |f: &Vec3, v: &Vec3| {
             let (nf, nv) = (f.norm(), v.norm());
             nf >= wall_n && nv > 0.25 * tol_m && f.dot(v) < -c45 * nf * nv
         };
         let mut best: Option<(f64, IndexedSample)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    for q in self
-                        .cells
-                        .get(&[k[0] + dx, k[1] + dy, k[2] + dz])
-                        .into_iter()
-                        .flatten()
-                    {
-                        let d = pose_distance(pose, &q.0, lever_m);
-                        if d >= tol_m || best.is_some_and(|(b, _)| d >= b) {
-                            continue;
-                        }
-                        let v = pose.position_m - q.0.position_m;
-                        if behind(&q.2, &v) || behind(force_n, &-v) {
-                            continue;
-                        }
-                        best = Some((d, *q));
-                    }
-                }
+        for q in self.around(&pose.position_m) {
+            let d = pose_distance(pose, &q.0, lever_m);
+            if d >= tol_m || best.is_some_and(|(b, _)| d >= b) {
+                continue;
             }
+            let v = pose.position_m - q.0.position_m;
+            if behind(&q.2, &v) || behind(force_n, &-v) {
+                continue;
+            }
+            best = Some((d, *q));
         }
         best.map(|(_, q)| q)
     }

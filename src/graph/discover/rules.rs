@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The rules of the tour ([`super::Strategy::Tour`]) and of the stop-and-probe baseline.
+/// The rules of the tour ([`super::Strategy::Tour`]).
 ///
 /// The **play** is the free width between two opposite walls, measured at the first node
 /// where the robot's probes at rest meet a wall on both sides of an axis (a dead end or a
@@ -45,12 +45,6 @@ pub struct DiscoveryRules {
     /// travels every corridor both ways with one probe, and the second probe's tour finds
     /// nothing more on the worlds measured, for twice the robot time.
     pub examine_per_probe: bool,
-    /// Stop-and-probe step, as a share of the node tolerance. Default 0.5 (10 mm at the
-    /// default 20 mm tolerance, the steps of the paper's ref. [7]).
-    pub step_per_node: f64,
-    /// How often a route replay along an edge is tried before the edge counts as blocked for
-    /// navigation. Default 2.
-    pub replay_attempts: usize,
 }
 
 impl Default for DiscoveryRules {
@@ -65,8 +59,6 @@ impl Default for DiscoveryRules {
             wall_per_probe_force: 0.5,
             leave_per_node: 0.5,
             examine_per_probe: false,
-            step_per_node: 0.5,
-            replay_attempts: 2,
         }
     }
 }
@@ -86,7 +78,6 @@ impl DiscoveryRules {
             ("settle_per_path", self.settle_per_path),
             ("wall_per_probe_force", self.wall_per_probe_force),
             ("leave_per_node", self.leave_per_node),
-            ("step_per_node", self.step_per_node),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("rules.{name} must be positive, got {v}"));
@@ -94,9 +85,6 @@ impl DiscoveryRules {
         }
         if self.corner_min_turn_rad >= std::f64::consts::PI {
             return Err("rules.corner_min_turn_rad must be below pi".into());
-        }
-        if self.replay_attempts == 0 {
-            return Err("rules.replay_attempts must be at least 1".into());
         }
         Ok(())
     }

@@ -447,19 +447,25 @@ fn loops_size_sweep() {
 
 /// Mazes of every size from 2x2 to 8x8 (case `k`: `2 + k % 7` columns, `2 + k / 7 % 7` rows,
 /// generator and noise seed `k + seed0`): how many are discovered exactly, and the others.
+/// Case `k` of a size sweep from `seed0`: sizes 2x2 to 8x8, one seed each, and its maze.
+fn sweep_case(k: usize, seed0: u64, loops: f64) -> (usize, usize, u64, WorldDef) {
+    let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
+    let world = generate_maze(&MazeSpec {
+        cols,
+        rows,
+        seed,
+        loops,
+        ..MazeSpec::default()
+    })
+    .unwrap();
+    (cols, rows, seed, world)
+}
+
 fn size_sweep(seed0: u64, n: usize, loops: f64) -> (usize, Vec<String>) {
     let mut ok = 0;
     let mut failures = Vec::new();
     for k in 0..n {
-        let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
-        let world = generate_maze(&MazeSpec {
-            cols,
-            rows,
-            seed,
-            loops,
-            ..MazeSpec::default()
-        })
-        .unwrap();
+        let (cols, rows, seed, world) = sweep_case(k, seed0, loops);
         match discover_and_compare(&world, seed) {
             Ok(_) => ok += 1,
             Err(e) => failures.push(format!("{cols}x{rows} seed {seed}: {e}")),
@@ -1048,15 +1054,7 @@ fn tour_sweep() {
         .and_then(|s| s.parse::<f64>().ok());
     let (mut ok, mut per_m) = (0, Vec::new());
     for k in 0..n {
-        let (cols, rows, seed) = (2 + k % 7, 2 + (k / 7) % 7, seed0 + k as u64);
-        let mut world = generate_maze(&MazeSpec {
-            cols,
-            rows,
-            seed,
-            loops,
-            ..MazeSpec::default()
-        })
-        .unwrap();
+        let (cols, rows, seed, mut world) = sweep_case(k, seed0, loops);
         if let (Some(c), contex::world::schema::MechanismDef::Slot(slot)) =
             (clearance, &mut world.mechanism)
         {

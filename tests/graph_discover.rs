@@ -143,6 +143,29 @@ fn the_tour_finds_the_built_in_maze_in_one_iteration() {
     }
 }
 
+/// A wall-clock budget ends discovery with its own error and keeps what was found: the start
+/// node at least, for either strategy.
+#[test]
+fn a_spent_wall_time_budget_ends_discovery_and_keeps_the_start() {
+    let (world, _) = resolve_world("maze").unwrap();
+    for cfg in [config_for(&world), tour_config(&world)] {
+        let cfg = DiscoveryConfig {
+            max_wall_time_s: Some(1e-9),
+            ..cfg
+        };
+        let mut sim = Sim::new(&world, 0);
+        let (d, e) = Discoverer::new(cfg).unwrap().run_keeping(&mut sim, &mut ());
+        assert!(
+            matches!(
+                e,
+                Some(contex::graph::DiscoveryError::WallTimeBudget { .. })
+            ),
+            "{e:?}"
+        );
+        assert!(!d.nodes.is_empty());
+    }
+}
+
 /// Prints the tour's result on a world (`WORLD`, default the built-in maze; `SEEDS` seeds
 /// from 0, default 5; a slot's `CLEARANCE` and wall `FRICTION` if given).
 #[test]

@@ -118,6 +118,10 @@ pub struct DiscoveryConfig {
     /// Most robot time discovery may take, in s, route replays and probes included (a
     /// bound against endless exploration). Default 36 000 (ten hours).
     pub max_robot_time_s: f64,
+    /// Most wall-clock time discovery may take, in s (`None`: no bound). A bound for the
+    /// person waiting on a simulation; it makes the result depend on the machine, so it
+    /// is off unless asked for.
+    pub max_wall_time_s: Option<f64>,
     /// The thresholds of the tour ([`Strategy::Tour`]), as multiples of what the robot
     /// measures.
     pub rules: DiscoveryRules,
@@ -143,6 +147,7 @@ impl Default for DiscoveryConfig {
             order: Order::default(),
             centre_places: true,
             max_robot_time_s: 36_000.0,
+            max_wall_time_s: None,
             rules: DiscoveryRules::default(),
             csf: CsfConfig::default(),
         }
@@ -271,6 +276,16 @@ pub enum DiscoveryError {
     RobotTimeBudget {
         /// The budget, in s.
         max_robot_time_s: f64,
+        /// Nodes found so far.
+        nodes: usize,
+    },
+    /// Exploration did not finish within the wall-clock budget.
+    #[error(
+        "discovery did not finish within {max_wall_time_s} s of wall-clock time ({nodes} nodes so far)"
+    )]
+    WallTimeBudget {
+        /// The budget, in s.
+        max_wall_time_s: f64,
         /// Nodes found so far.
         nodes: usize,
     },
@@ -1085,6 +1100,7 @@ impl Discoverer {
             ("path_tolerance_m", cfg.path_tolerance_m),
             ("probe_step_m", cfg.probe_step_m),
             ("max_robot_time_s", cfg.max_robot_time_s),
+            ("max_wall_time_s", cfg.max_wall_time_s.unwrap_or(1.0)),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(DiscoveryError::Config(format!(
@@ -1192,6 +1208,8 @@ struct Run<'a> {
     path_tol_m: f64,
     /// The tour's own state ([`Strategy::Tour`]).
     tour: tour::TourState,
+    /// When discovery started, for [`DiscoveryConfig::max_wall_time_s`].
+    started: Instant,
 }
 
 /// The cheapest way to every node: robot travel in m, and how to get there.
@@ -1275,6 +1293,7 @@ impl<'a> Run<'a> {
             node_tol_m: cfg.node_tolerance_m,
             path_tol_m: cfg.path_tolerance_m,
             tour: tour::TourState::default(),
+            started: Instant::now(),
         })
     }
 
@@ -1427,14 +1446,34 @@ impl<'a> Run<'a> {
         best.map(|(_, n, p)| (n, p))
     }
 
-    fn explore(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
-        while let Some((node, pair)) = self.next_pair() {
-            if self.d.stats.passes >= self.cfg.max_passes {
-                return Err(DiscoveryError::PassBudget {
-                    max_passes: self.cfg.max_passes,
+    /// Err once the pass, robot-time or wall-time budget is spent.
+    fn check_budget(&self) -> Result<(), DiscoveryError> {
+        if self.d.stats.passes >= self.cfg.max_passes {
+            return Err(DiscoveryError::PassBudget {
+                max_passes: self.cfg.max_passes,
+                nodes: self.d.nodes.len(),
+            });
+        }
+        if self.d.stats.robot_time_s > self.cfg.max_robot_time_s {
+            return Err(DiscoveryError::RobotTimeBudget {
+                max_robot_time_s: self.cfg.max_robot_time_s,
+                nodes: self.d.nodes.len(),
+            });
+        }
+        if let Some(max_wall_time_s) = self.cfg.max_wall_time_s {
+            if self.started.elapsed().as_secs_f64() > max_wall_time_s {
+                return Err(DiscoveryError::WallTimeBudget {
+                    max_wall_time_s,
                     nodes: self.d.nodes.len(),
                 });
             }
+        }
+        Ok(())
+    }
+
+    fn explore(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+        while let Some((node, pair)) = self.next_pair() {
+            self.check_budget()?;
             let (direction, probe) = self.d.search_pairs[pair];
             let mut attempt = 1;
             let status = loop {

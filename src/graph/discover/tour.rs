@@ -314,23 +314,6 @@ impl Run<'_> {
         Ok((out, samples))
     }
 
-    /// Err once the pass or robot-time budget is spent.
-    fn check_budget(&self) -> Result<(), DiscoveryError> {
-        if self.d.stats.passes >= self.cfg.max_passes {
-            return Err(DiscoveryError::PassBudget {
-                max_passes: self.cfg.max_passes,
-                nodes: self.d.nodes.len(),
-            });
-        }
-        if self.d.stats.robot_time_s > self.cfg.max_robot_time_s {
-            return Err(DiscoveryError::RobotTimeBudget {
-                max_robot_time_s: self.cfg.max_robot_time_s,
-                nodes: self.d.nodes.len(),
-            });
-        }
-        Ok(())
-    }
-
     /// Apply `direction` at rest from where the robot is, as a pass's start does (the
     /// set-point pushes along it, no probe) and watch: the direction is a way if the robot
     /// gets [`Run::rest_reach_m`] along it; it is blocked where a wall pushes back against

@@ -166,12 +166,10 @@ fn a_spent_wall_time_budget_ends_discovery_and_keeps_the_start() {
     }
 }
 
-/// Prints the tour's result on a world (`WORLD`, default the built-in maze; `SEEDS` seeds
-/// from 0, default 5; a slot's `CLEARANCE` and wall `FRICTION` if given).
-#[test]
-#[ignore = "a measurement"]
-fn tour_measure_maze() {
-    let name = std::env::var("WORLD").unwrap_or("maze".into());
+/// The world named by `WORLD` (a built-in name or a file; `default` if unset), with a slot's
+/// `CLEARANCE` and wall `FRICTION` replaced where given: for the measurements and diagnoses.
+fn world_from_env(default: &str) -> WorldDef {
+    let name = std::env::var("WORLD").unwrap_or(default.into());
     let (mut world, _) = resolve_world(&name).unwrap();
     let env = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
     if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
@@ -182,6 +180,16 @@ fn tour_measure_maze() {
             slot.wall.friction = f;
         }
     }
+    world
+}
+
+/// Prints the tour's result on a world (`WORLD`, default the built-in maze; `SEEDS` seeds
+/// from 0, default 5; a slot's `CLEARANCE` and wall `FRICTION` if given).
+#[test]
+#[ignore = "a measurement"]
+fn tour_measure_maze() {
+    let world = world_from_env("maze");
+    let env = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
     let seeds = env("SEEDS").unwrap_or(5.0) as u64;
     for seed in 0..seeds {
         match discover_and_compare_with(&world, tour_config(&world), seed) {
@@ -841,12 +849,11 @@ fn gearbox_is_discovered_exactly_for_most_seeds() {
 #[test]
 #[ignore = "a diagnosis aid: prints the places, nodes and passes of one world"]
 fn diagnose_world() {
-    let name = std::env::var("WORLD").unwrap_or_else(|_| "bayonet".into());
     let seed = std::env::var("SEED")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1);
-    let (world, _) = resolve_world(&name).unwrap();
+    let world = world_from_env("bayonet");
     let truth = ground_truth(&world);
     for (i, n) in truth.nodes.iter().enumerate() {
         eprintln!("truth {i} {}: slot {:?} {:?}", n.name, n.slot, n.kind);

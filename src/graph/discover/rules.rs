@@ -31,6 +31,12 @@ pub struct DiscoveryRules {
     /// The length of each of the two chords that measure a turn, as a share of the node
     /// tolerance. Default 0.5: a corner turns within less than a node tolerance.
     pub corner_chord_per_node: f64,
+    /// The chords are at least this many plays long. Default 1: the robot crosses the play
+    /// as it turns, and a chord shorter than that measures the crossing, not the corridor.
+    pub corner_chord_per_play: f64,
+    /// A corner or junction is placed once the pass runs along a wall after it (see
+    /// `settled_line`), or at the latest after this many chords of travel. Default 4.
+    pub corner_wait_chords: f64,
     /// A pass has left or rejoined an earlier path once it has stayed off or on it for this
     /// many path tolerances of travel. Default 1.
     pub settle_per_path: f64,
@@ -55,6 +61,8 @@ impl Default for DiscoveryRules {
             initial_play_per_start_progress: 2.0,
             corner_min_turn_rad: 0.5,
             corner_chord_per_node: 0.5,
+            corner_chord_per_play: 1.0,
+            corner_wait_chords: 4.0,
             settle_per_path: 1.0,
             wall_per_probe_force: 0.5,
             leave_per_node: 0.5,
@@ -75,6 +83,8 @@ impl DiscoveryRules {
             ),
             ("corner_min_turn_rad", self.corner_min_turn_rad),
             ("corner_chord_per_node", self.corner_chord_per_node),
+            ("corner_chord_per_play", self.corner_chord_per_play),
+            ("corner_wait_chords", self.corner_wait_chords),
             ("settle_per_path", self.settle_per_path),
             ("wall_per_probe_force", self.wall_per_probe_force),
             ("leave_per_node", self.leave_per_node),

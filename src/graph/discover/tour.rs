@@ -87,6 +87,11 @@ struct Segment {
     axes: Vec<Vec3>,
     /// Places the goal signal marks.
     goal_marks: Vec<usize>,
+    /// The line the segment sets off along: its node's place and the search direction.
+    origin: Line,
+    /// How far from its start a chord still measures the segment's first crossing of the
+    /// play, in m (two corner chords).
+    start_chords_m: f64,
     end: Option<SegmentEnd>,
 }
 
@@ -95,6 +100,29 @@ impl Segment {
     /// (indices into the pass): along the chord, through the samples' mean position moved
     /// half a play off the wall their mean contact force shows ([`centre_line`]).
     fn line(&self, a: usize, b: usize, half_play_m: f64, wall_n: f64) -> (Vec3, Vec3) {
+        self.settled_line(a, b, half_play_m, wall_n).0
+    }
+
+    /// The centre line of the corridor before a corner whose chord before it runs from
+    /// sample `a` to `b`: the chord's line where the robot ran along a wall there; the line
+    /// the segment set off along from its node, where the chord still lies within the
+    /// robot's first crossing of the play (in the first two chords); else none (the robot
+    /// drifted across the play, which is no corner).
+    fn before_line(&self, a: usize, b: usize, half_play_m: f64, wall_n: f64) -> Option<Line> {
+        let (line, settled) = self.settled_line(a, b.max(a + 1), half_play_m, wall_n);
+        if settled {
+            return Some(line);
+        }
+        let (origin, along) = self.origin;
+        let s_a = self.arc.s_m[self.arc.of_sample(a)];
+        (s_a <= self.start_chords_m).then_some((origin, along))
+    }
+
+    /// [`Segment::line`], and whether the robot ran along a wall there: the chord within
+    /// [`SNAP_MAX_ANGLE_RAD`] of a search direction, pressed against the wall by at least
+    /// `wall_n` across it. Right after a turn the robot still crosses the play, and the line
+    /// is not yet the corridor's.
+    fn settled_line(&self, a: usize, b: usize, half_play_m: f64, wall_n: f64) -> (Line, bool) {
         let (a, b) = (a.min(b), a.max(b));
         let span = &self.poses[a..=b];
         let n = span.len().max(1) as f64;
@@ -102,7 +130,13 @@ impl Segment {
         let force = span.iter().fold(Vec3::zeros(), |m, s| m + s.2) / n;
         let chord = self.poses[b].0.position_m - self.poses[a].0.position_m;
         let t = chord.try_normalize(1e-9).unwrap_or(span[span.len() - 1].1);
-        centre_line(&mean, &snap(&t, &self.axes), &force, half_play_m, wall_n)
+        let along = snap(&t, &self.axes);
+        let pressed = (force - along * force.dot(&along)).norm() >= wall_n;
+        let snapped = self.axes.contains(&along);
+        (
+            centre_line(&mean, &along, &force, half_play_m, wall_n),
+            snapped && pressed,
+        )
     }
 }
 
@@ -364,12 +398,13 @@ impl Run<'_> {
     }
 
     /// The chords that measure a turn ([`CornerRule`]): a share of the node tolerance, and
-    /// long enough that a drift across the whole play within one chord and back within the
-    /// next (an S-bend of 2·atan(play / chord)) stays below the corner's turn.
+    /// at least a multiple of the play. A drift across the play (an S-bend) may turn them
+    /// as much as a corner does; the corridors before and after it are parallel, so it
+    /// makes no node ([`crossing`]).
     fn corner_chord_m(&self) -> f64 {
         let rules = &self.cfg.rules;
-        let drift = self.play_m() / (rules.corner_min_turn_rad / 2.0).tan();
-        (rules.corner_chord_per_node * self.node_tol_m).max(drift)
+        (rules.corner_chord_per_node * self.node_tol_m)
+            .max(rules.corner_chord_per_play * self.play_m())
     }
 
     /// How far a probe at rest must move the robot for its direction to count as a way: the
@@ -415,6 +450,7 @@ impl Run<'_> {
                 walls.push((d, reach));
             }
         }
+        let place = self.centre_on_walls(node, &walls);
         self.settle(plant, &place)?;
         if self.tour.play_m.is_none() {
             let spans = walls.iter().flat_map(|(a, pa)| {
@@ -435,6 +471,40 @@ impl Run<'_> {
             }
         }
         Ok(())
+    }
+
+    /// Move `node`'s place half a play off each wall a probe at rest met there (`walls`:
+    /// the direction and where the robot stopped against it; between the two where both
+    /// directions of an axis met one), once the play is known. A node made where a goal
+    /// came on, or at a stall, then sits at its crossing's centre, where every corridor
+    /// that leaves it opens. The place, as it now is.
+    fn centre_on_walls(&mut self, node: usize, walls: &[(Direction, Pose)]) -> Pose {
+        let place = self.d.nodes[node].place;
+        let mut pose = self.d.places[place].pose;
+        let Some(play) = self.tour.play_m else {
+            return pose;
+        };
+        for (d, at) in walls {
+            let (u, _) = d.linear_angular();
+            if u.norm() == 0.0 {
+                continue;
+            }
+            let wall = at.position_m.dot(&u);
+            let opposite = walls
+                .iter()
+                .find(|(e, _)| e.coord == d.coord && e.positive != d.positive);
+            let centre = match opposite {
+                Some((_, other)) => 0.5 * (wall + other.position_m.dot(&u)),
+                None => wall - 0.5 * play,
+            };
+            let now = pose.position_m.dot(&u);
+            // Only a correction within the play: a wall farther off is another corridor's.
+            if (centre - now).abs() <= play {
+                pose.position_m += u * (centre - now);
+            }
+        }
+        self.d.places[place].pose = pose;
+        pose
     }
 
     /// Explore by iterations of the tour until no node has a direction left to examine.
@@ -685,6 +755,12 @@ impl Run<'_> {
         let path_tol = self.path_tol_m;
         let rules = self.cfg.rules.clone();
         let resume = self.tour.resume.take();
+        // A segment sets off from its node's place: a probe at rest or a stall may have left
+        // the robot up to a play away, in the mouth of another corridor.
+        let start_at = self.d.places[self.d.nodes[node].place].pose;
+        if pose_distance(&plant.measurement().pose, &start_at, self.lever_m) > 0.5 * self.play_m() {
+            self.settle(plant, &start_at)?;
+        }
         let wall_n = rules.wall_per_probe_force * self.cfg.csf.probe.force_n;
         let start_place = self.d.nodes[node].place;
         let start_pose = self.d.places[start_place].pose;
@@ -704,11 +780,14 @@ impl Run<'_> {
                 .map(|d| d.linear_angular().0)
                 .collect(),
             goal_marks: Vec::new(),
+            origin: (start_pose.position_m, direction.linear_angular().0),
+            start_chords_m: 2.0 * self.corner_chord_m(),
             end: None,
         };
         let leave_r = rules.leave_per_node * tol;
         let half_play = 0.5 * self.play_m();
         let corner_chord = self.corner_chord_m();
+        let wait_m = rules.corner_wait_chords * corner_chord;
         let (outcome, mut samples) =
             self.tour_follow(plant, direction, probe, "tour", |run, s, i| {
                 seg.poses.push((s.pose, s.frame.t, s.wrench.force_n));
@@ -756,15 +835,18 @@ impl Run<'_> {
                             seg.corner_pending = Some((seg.arc.sample[m], a, b, s_now));
                         }
                         if let Some((j, a, b, found)) = seg.corner_pending {
-                            if s_now - found >= corner_chord {
+                            let (after, settled) = seg.settled_line(last, i, half_play, wall_n);
+                            if s_now - found >= corner_chord && (settled || s_now - found >= wait_m)
+                            {
                                 // The corner is where the corridor before it and the one
                                 // after it cross.
                                 seg.corner_pending = None;
-                                let before = seg.line(a, b.max(a + 1), half_play, wall_n);
-                                let after = seg.line(last, i, half_play, wall_n);
+                                let before = seg.before_line(a, b, half_play, wall_n);
                                 // Corridors that do not cross (an S-bend across the play, a
                                 // pass drifting onto its wall) make no corner.
-                                if crossing(&before, &after).is_some() {
+                                if let Some(before) =
+                                    before.filter(|b| crossing(b, &after).is_some())
+                                {
                                     let pose = cross_at(&seg.poses[j].0, before, after);
                                     seg.end = new_node(run, pose, j, false);
                                 }
@@ -818,13 +900,13 @@ impl Run<'_> {
                             _ => {}
                         }
                         if let (None, Some((j, earlier, found))) = (seg.end, seg.junction_pending) {
-                            if s_now - found >= corner_chord {
+                            let (branch, settled) = seg.settled_line(last, i, half_play, wall_n);
+                            if s_now - found >= corner_chord && (settled || s_now - found >= wait_m)
+                            {
                                 seg.junction_pending = None;
                                 let here = seg.poses[j].0;
                                 let pose = match earlier {
-                                    Some(e) => {
-                                        cross_at(&here, e, seg.line(last, i, half_play, wall_n))
-                                    }
+                                    Some(e) => cross_at(&here, e, branch),
                                     None => here,
                                 };
                                 seg.end = new_node(run, pose, j, false);
@@ -861,12 +943,61 @@ impl Run<'_> {
                 }
                 seg.end.is_some()
             })?;
-        let end = seg.end.unwrap_or(SegmentEnd::Pass(outcome.reason));
+        if seg.end.is_none() && seg.arc.len() > 1 {
+            // A corner or junction still waiting for the corridor after it when the pass
+            // stalls (a dead end shortly after it) is placed with the chord the pass ran.
+            let i = seg.poses.len() - 1;
+            let last = seg.arc.sample[seg.arc.at(seg.arc.length_m() - corner_chord)];
+            let pending = match (seg.corner_pending, seg.junction_pending) {
+                (Some((j, a, b, _)), _) => {
+                    Some((j, seg.before_line(a, b, half_play, wall_n), true))
+                }
+                (None, Some((j, earlier, _))) => Some((j, earlier, false)),
+                _ => None,
+            };
+            if let Some((j, line, corner)) = pending.filter(|p| last < i && p.0 < last) {
+                let here = seg.poses[j].0;
+                let after = seg.line(last, i, half_play, wall_n);
+                let pose = match line.map(|l| (crossing(&l, &after), l)) {
+                    Some((Some(c), _)) if (c - here.position_m).norm() < tol => Some(Pose {
+                        position_m: c,
+                        orientation: here.orientation,
+                    }),
+                    // Corridors that do not cross make no corner.
+                    Some((None, _)) if corner => None,
+                    _ => Some(here),
+                };
+                if let Some(pose) = pose {
+                    let known = self.find_place(&pose).is_some()
+                        || pose_distance(&pose, &start_pose, lever) < tol;
+                    if !known {
+                        seg.end = Some(SegmentEnd::NewNode {
+                            pose,
+                            at: j,
+                            goal: false,
+                        });
+                    }
+                }
+            }
+        }
+        let mut end = seg.end.unwrap_or(SegmentEnd::Pass(outcome.reason));
         let open_goal = seg.goal.close(samples.len().saturating_sub(1));
         // The place the segment ended at.
         let (end_place, next) = match end {
-            SegmentEnd::NewNode { pose, at, goal } => {
+            SegmentEnd::NewNode { pose, goal, .. } => {
                 let place = self.place_at(&pose, goal);
+                // The pass ends where it came nearest the node: the samples after that (the
+                // robot rounding a corner into the next corridor) belong to the next segment,
+                // and would make a path that runs on past the node.
+                let at = samples
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| {
+                        let d = |s: &PathSample| pose_distance(&s.pose, &pose, lever);
+                        d(a.1).total_cmp(&d(b.1))
+                    })
+                    .map_or(0, |(k, _)| k);
+                end = SegmentEnd::NewNode { pose, at, goal };
                 let leave = samples
                     .last()
                     .map_or(Vec3::zeros(), |s| s.pose.position_m - pose.position_m);

@@ -143,6 +143,48 @@ fn the_tour_finds_the_built_in_maze_in_one_iteration() {
     }
 }
 
+/// The tour's thresholds scale with the play it measures: the built-in maze is found exactly
+/// with one and a half and two and a half times its clearance as well.
+#[test]
+fn the_tour_finds_the_built_in_maze_with_more_play() {
+    let (mut world, _) = resolve_world("maze").unwrap();
+    for clearance in [0.003, 0.005] {
+        if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
+            slot.clearance_m = clearance;
+        }
+        for seed in [0, 1] {
+            let d = discover_and_compare_with(&world, tour_config(&world), seed)
+                .unwrap_or_else(|e| panic!("clearance {clearance} m, seed {seed}: {e}"));
+            assert!(d.stats.play_m > 2.0 * clearance, "{}", d.stats.play_m);
+        }
+    }
+}
+
+/// A square loop whose start and goal are corners: no two opposite walls at the start, so
+/// the tour measures the play in the first corridor, and the goal's node is centred on the
+/// walls its probes meet, so the corridor down from it opens.
+#[test]
+fn a_square_loop_with_corner_start_and_goal_is_discovered_exactly() {
+    let world = generate_maze(&MazeSpec {
+        cols: 2,
+        rows: 2,
+        seed: 0,
+        loops: 0.5,
+        ..MazeSpec::default()
+    })
+    .unwrap();
+    assert_eq!(
+        ground_truth(&world).edges.len(),
+        8,
+        "a loop of four corridors"
+    );
+    for seed in [0, 1] {
+        let d = discover_and_compare_with(&world, tour_config(&world), seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(d.stats.play_m > 0.0);
+    }
+}
+
 /// A wall-clock budget ends discovery with its own error and keeps what was found: the start
 /// node at least, for either strategy.
 #[test]

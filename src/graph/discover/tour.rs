@@ -473,17 +473,67 @@ impl Run<'_> {
         Ok(())
     }
 
+    /// Measure the play where the start shows no two opposite walls (a corner): a probe at
+    /// rest moves the robot into the first corridor that leaves the start, and two more
+    /// across it meet its walls; the play is the span between where they stopped. The
+    /// robot then settles back onto the start.
+    fn measure_play(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+        let start = self.d.places[self.d.nodes[0].place].pose;
+        let dirs = self.tour_directions();
+        let Some(way) = dirs.iter().copied().find(|d| !self.impossible(0, *d)) else {
+            return Ok(());
+        };
+        let (along, _) = way.linear_angular();
+        self.settle(plant, &start)?;
+        let (free, _) = self.rest_probe(plant, way)?;
+        if free {
+            let across: Vec<Direction> = dirs
+                .iter()
+                .copied()
+                .filter(|d| d.linear_angular().0.dot(&along).abs() < 1e-9)
+                .collect();
+            let mid = plant.measurement().pose;
+            let mut stops: Vec<(Direction, Pose)> = Vec::new();
+            for d in across {
+                self.settle(plant, &mid)?;
+                let (free, at) = self.rest_probe(plant, d)?;
+                if !free {
+                    stops.push((d, at));
+                }
+            }
+            let span = stops.iter().flat_map(|(a, pa)| {
+                stops
+                    .iter()
+                    .filter(move |(b, _)| a.coord == b.coord && a.positive && !b.positive)
+                    .map(move |(_, pb)| {
+                        (pa.position_m - pb.position_m)
+                            .dot(&a.linear_angular().0)
+                            .abs()
+                    })
+            });
+            if let Some(play) = span.max_by(f64::total_cmp).filter(|p| *p > 0.0) {
+                self.tour.play_m = Some(play);
+                self.d.stats.play_m = play;
+                self.tolerances_from_play();
+            }
+        }
+        self.settle(plant, &start)
+    }
+
     /// Move `node`'s place half a play off each wall a probe at rest met there (`walls`:
     /// the direction and where the robot stopped against it; between the two where both
-    /// directions of an axis met one), once the play is known. A node made where a goal
+    /// directions of an axis met one; the play as measured, or as estimated until it is).
+    /// A node made where a goal
     /// came on, or at a stall, then sits at its crossing's centre, where every corridor
     /// that leaves it opens. The place, as it now is.
     fn centre_on_walls(&mut self, node: usize, walls: &[(Direction, Pose)]) -> Pose {
         let place = self.d.nodes[node].place;
         let mut pose = self.d.places[place].pose;
-        let Some(play) = self.tour.play_m else {
+        if node == 0 {
+            // The start is where a reset puts the robot.
             return pose;
-        };
+        }
+        let play = self.play_m();
         for (d, at) in walls {
             let (u, _) = d.linear_angular();
             if u.norm() == 0.0 {
@@ -514,6 +564,9 @@ impl Run<'_> {
         self.tour.csf = Some(csf);
         self.tolerances_from_play();
         self.probe_node(plant, 0, &[], None)?;
+        if self.tour.play_m.is_none() {
+            self.measure_play(plant)?;
+        }
         self.record_growth(false);
         while let Some((node, direction, probe)) = self.tour_next() {
             self.tour_go_to(plant, node)?;

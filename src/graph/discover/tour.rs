@@ -446,11 +446,31 @@ impl Run<'_> {
             self.settle(plant, &place)?;
             let (possible, reach) = self.rest_probe(plant, d)?;
             if !possible {
-                self.set_status(node, d, None, PairStatus::Impossible);
                 walls.push((d, reach));
             }
         }
-        let place = self.centre_on_walls(node, &walls);
+        let centred = self.centre_on_walls(node, &walls);
+        if pose_distance(&centred, &place, self.lever_m) > 0.25 * self.play_m() {
+            // The place lay in the mouth of a corridor: a wall met from there may be the
+            // side of the corridor the robot stood in, so probe again from the centre.
+            let again: Vec<Direction> = walls
+                .iter()
+                .map(|(d, _)| *d)
+                .filter(|d| Some(*d) != blocked)
+                .collect();
+            walls.retain(|(d, _)| Some(*d) == blocked);
+            for d in again {
+                self.settle(plant, &centred)?;
+                let (possible, reach) = self.rest_probe(plant, d)?;
+                if !possible {
+                    walls.push((d, reach));
+                }
+            }
+        }
+        for (d, _) in &walls {
+            self.set_status(node, *d, None, PairStatus::Impossible);
+        }
+        let place = self.d.places[self.d.nodes[node].place].pose;
         self.settle(plant, &place)?;
         if self.tour.play_m.is_none() {
             let spans = walls.iter().flat_map(|(a, pa)| {
@@ -534,6 +554,7 @@ impl Run<'_> {
             return pose;
         }
         let play = self.play_m();
+        let reach = self.rest_reach_m();
         for (d, at) in walls {
             let (u, _) = d.linear_angular();
             if u.norm() == 0.0 {
@@ -548,8 +569,9 @@ impl Run<'_> {
                 None => wall - 0.5 * play,
             };
             let now = pose.position_m.dot(&u);
-            // Only a correction within the play: a wall farther off is another corridor's.
-            if (centre - now).abs() <= play {
+            // A probe at rest stops within its reach of the place, so a wall is felt no
+            // farther off; a larger correction would be another corridor's.
+            if (centre - now).abs() <= reach {
                 pose.position_m += u * (centre - now);
             }
         }

@@ -185,6 +185,54 @@ fn a_square_loop_with_corner_start_and_goal_is_discovered_exactly() {
     }
 }
 
+/// Prints the robot time of stop-and-probe with `STEP` m steps (default 0.01) against the
+/// tour's on the built-in maze and the generated 5x5 and 10x10 perfect mazes of seed 7,
+/// with whether each result is exact.
+#[test]
+#[ignore = "a measurement: stop-and-probe with 10 mm steps takes minutes of wall time"]
+fn stop_and_probe_against_the_tour() {
+    let step = std::env::var("STEP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.01);
+    let maze = |cols, rows| {
+        generate_maze(&MazeSpec {
+            cols,
+            rows,
+            seed: 7,
+            ..MazeSpec::default()
+        })
+        .unwrap()
+    };
+    let worlds = [
+        ("maze", resolve_world("maze").unwrap().0),
+        ("5x5", maze(5, 5)),
+        ("10x10", maze(10, 10)),
+    ];
+    for (name, world) in worlds {
+        let tour = discover_and_compare_with(&world, tour_config(&world), 0);
+        let probe_cfg = DiscoveryConfig {
+            strategy: contex::graph::Strategy::ProbeAtRest,
+            probe_step_m: step,
+            ..config_for(&world)
+        };
+        let probe = discover_and_compare_with(&world, probe_cfg, 0);
+        let show = |r: &Result<contex::graph::Discovery, String>| match r {
+            Ok(d) => format!("exact, {:.1} s", d.stats.robot_time_s),
+            Err(e) => format!("not exact ({e})"),
+        };
+        let ratio = match (&tour, &probe) {
+            (Ok(t), Ok(p)) => p.stats.robot_time_s / t.stats.robot_time_s,
+            _ => f64::NAN,
+        };
+        println!(
+            "{name}: tour {}; stop-and-probe ({step} m steps) {}; ratio {ratio:.1}",
+            show(&tour),
+            show(&probe)
+        );
+    }
+}
+
 /// A wall-clock budget ends discovery with its own error and keeps what was found: the start
 /// node at least, for either strategy.
 #[test]
@@ -903,6 +951,11 @@ fn diagnose_world() {
     let mut sim = Sim::new(&world, seed);
     let cfg = match std::env::var("STRATEGY").as_deref() {
         Ok("tour") => tour_config(&world),
+        Ok("probe-at-rest") => DiscoveryConfig {
+            strategy: contex::graph::Strategy::ProbeAtRest,
+            probe_step_m: 0.01,
+            ..config_for(&world)
+        },
         _ => config_for(&world),
     };
     let (d, error) = Discoverer::new(cfg).unwrap().run_keeping(&mut sim, &mut ());

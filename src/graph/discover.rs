@@ -36,6 +36,7 @@ use crate::world::Plant;
 mod monitor;
 mod record;
 mod rules;
+mod stop_probe;
 #[cfg(test)]
 mod tests;
 mod tour;
@@ -55,6 +56,11 @@ pub enum Strategy {
     Tour,
     /// The earlier stop-and-probe search: short steps, probing all directions after each.
     StopAndProbe,
+    /// Stop-and-probe as Simonič 2024 compares wall-following with (its ref. [7]): steps of
+    /// `probe_step_m`, and after each the directions across probed at rest (see
+    /// `discover/stop_probe.rs`). Planar translation slots with κ = 0, like the tour; the
+    /// baseline of the robot-time comparison, not yet exact on every maze.
+    ProbeAtRest,
 }
 
 /// Which node with an untried (direction, probe) pair discovery goes to next.
@@ -1089,9 +1095,10 @@ impl Discoverer {
             ));
         }
         cfg.rules.validate().map_err(DiscoveryError::Config)?;
-        if cfg.strategy == Strategy::Tour && cfg.kappa > 0 {
+        if matches!(cfg.strategy, Strategy::Tour | Strategy::ProbeAtRest) && cfg.kappa > 0 {
             return Err(DiscoveryError::Config(
-                "the tour explores with kappa = 0; use the wall-following passes for kappa >= 1"
+                "the tour and probe-at-rest explore with kappa = 0; use the wall-following \
+                 passes for kappa >= 1"
                     .into(),
             ));
         }
@@ -1147,6 +1154,7 @@ impl Discoverer {
         run.record_started();
         let explored = match self.cfg.strategy {
             Strategy::Tour => run.explore_tour(plant),
+            Strategy::ProbeAtRest => run.explore_stop_and_probe(plant),
             _ => run.explore(plant),
         };
         run.cut_edges();

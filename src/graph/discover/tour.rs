@@ -203,7 +203,7 @@ impl PathIndex {
 
 impl Run<'_> {
     /// The play used for the tolerances: measured, or assumed from the start progress.
-    fn play_m(&self) -> f64 {
+    pub(super) fn play_m(&self) -> f64 {
         self.tour.play_m.unwrap_or(
             self.cfg.rules.initial_play_per_start_progress * self.cfg.csf.stop.start_progress_m,
         )
@@ -211,7 +211,7 @@ impl Run<'_> {
 
     /// Set the tolerances from the play: the path tolerance a multiple of it, the node
     /// tolerance at least one (and at least the explore hint's).
-    fn tolerances_from_play(&mut self) {
+    pub(super) fn tolerances_from_play(&mut self) {
         let play = self.play_m();
         self.path_tol_m = self.cfg.rules.path_per_play * play;
         self.node_tol_m = self
@@ -224,7 +224,7 @@ impl Run<'_> {
     }
 
     /// Whether `direction` at `node` showed no motion.
-    fn impossible(&self, node: usize, direction: Direction) -> bool {
+    pub(super) fn impossible(&self, node: usize, direction: Direction) -> bool {
         self.d
             .search_pairs
             .iter()
@@ -234,7 +234,7 @@ impl Run<'_> {
 
     /// Whether an iteration has left `node` along `direction` (with `probe`, if
     /// [`DiscoveryRules::examine_per_probe`]).
-    fn examined(&self, node: usize, direction: Direction, probe: Probe) -> bool {
+    pub(super) fn examined(&self, node: usize, direction: Direction, probe: Probe) -> bool {
         let per_probe = self.cfg.rules.examine_per_probe;
         self.d
             .search_pairs
@@ -245,7 +245,7 @@ impl Run<'_> {
             })
     }
 
-    fn set_status(
+    pub(super) fn set_status(
         &mut self,
         node: usize,
         direction: Direction,
@@ -260,7 +260,7 @@ impl Run<'_> {
         }
     }
 
-    fn mark_examined(&mut self, node: usize, direction: Direction, probe: Probe) {
+    pub(super) fn mark_examined(&mut self, node: usize, direction: Direction, probe: Probe) {
         let probe = self.cfg.rules.examine_per_probe.then_some(probe);
         self.set_status(node, direction, probe, PairStatus::Examined);
     }
@@ -271,7 +271,7 @@ impl Run<'_> {
     }
 
     /// The translational search directions, each once.
-    fn tour_directions(&self) -> Vec<Direction> {
+    pub(super) fn tour_directions(&self) -> Vec<Direction> {
         let mut out: Vec<Direction> = Vec::new();
         for (d, _) in &self.d.search_pairs {
             if !d.coord.is_rotation() && !out.contains(d) {
@@ -282,7 +282,7 @@ impl Run<'_> {
     }
 
     /// The probes, each once, in the order given.
-    fn tour_probes(&self) -> Vec<Probe> {
+    pub(super) fn tour_probes(&self) -> Vec<Probe> {
         let mut out: Vec<Probe> = Vec::new();
         for (_, p) in &self.d.search_pairs {
             if !out.contains(p) {
@@ -355,13 +355,25 @@ impl Run<'_> {
     /// the robot at a standstill, where the robot slides off sideways as far, or where it
     /// does not get there within the time a free start would take three times over. Also
     /// where the robot was when it stopped (at the wall, for a blocked direction).
-    fn rest_probe(
+    pub(super) fn rest_probe(
         &mut self,
         plant: &mut impl Plant,
         direction: Direction,
     ) -> Result<(bool, Pose), DiscoveryError> {
-        let probe = self.d.search_pairs[0].1;
         let reach = self.rest_reach_m();
+        self.rest_probe_by(plant, direction, reach)
+            .map(|(possible, at, _)| (possible, at))
+    }
+
+    /// [`Run::rest_probe`] that counts `reach` along `direction` as motion, with the samples
+    /// of the motion.
+    pub(super) fn rest_probe_by(
+        &mut self,
+        plant: &mut impl Plant,
+        direction: Direction,
+        reach: f64,
+    ) -> Result<(bool, Pose, Vec<PathSample>), DiscoveryError> {
+        let probe = self.d.search_pairs[0].1;
         let wall_n = self.cfg.rules.wall_per_probe_force * self.cfg.csf.probe.force_n;
         let speed = self.cfg.csf.setpoint.speed_m_per_s;
         let saved = self.tour.csf.clone();
@@ -391,10 +403,10 @@ impl Run<'_> {
             verdict.is_some()
         });
         self.tour.csf = saved;
-        let (out, _) = outcome?;
+        let (out, samples) = outcome?;
         self.d.stats.rest_probes += 1;
         let possible = verdict.unwrap_or(false);
-        Ok((possible, out.final_pose))
+        Ok((possible, out.final_pose, samples))
     }
 
     /// The chords that measure a turn ([`CornerRule`]): a share of the node tolerance, and
@@ -409,7 +421,7 @@ impl Run<'_> {
 
     /// How far a probe at rest must move the robot for its direction to count as a way: the
     /// play and twice the start progress beyond it, or half a node tolerance, the larger.
-    fn rest_reach_m(&self) -> f64 {
+    pub(super) fn rest_reach_m(&self) -> f64 {
         (self.play_m() + 2.0 * self.cfg.csf.stop.start_progress_m).max(0.5 * self.node_tol_m)
     }
 
@@ -418,7 +430,7 @@ impl Run<'_> {
     /// is known to have stalled with the robot pressed there. A direction with no motion is
     /// impossible (Algorithm 1, line 18). Where both directions of an axis meet a wall, the
     /// distance between where the robot stopped is the play, if none is measured yet.
-    fn probe_node(
+    pub(super) fn probe_node(
         &mut self,
         plant: &mut impl Plant,
         node: usize,
@@ -497,7 +509,7 @@ impl Run<'_> {
     /// rest moves the robot into the first corridor that leaves the start, and two more
     /// across it meet its walls; the play is the span between where they stopped. The
     /// robot then settles back onto the start.
-    fn measure_play(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+    pub(super) fn measure_play(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
         let start = self.d.places[self.d.nodes[0].place].pose;
         let dirs = self.tour_directions();
         let Some(way) = dirs.iter().copied().find(|d| !self.impossible(0, *d)) else {
@@ -579,6 +591,44 @@ impl Run<'_> {
         pose
     }
 
+    /// Record an exploring pass from `node` along `pair` that ended at `end_place` with
+    /// `samples` (started from `start_pose`): its samples go into the path index, the node
+    /// it reached is found or made. That node.
+    pub(super) fn record_exploring_pass(
+        &mut self,
+        node: usize,
+        (direction, probe): (Direction, Probe),
+        reason: StopReason,
+        samples: &[PathSample],
+        end_place: usize,
+        start_pose: Pose,
+    ) -> usize {
+        let length: f64 = samples
+            .windows(2)
+            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
+            .sum();
+        let pass_index = self.d.passes.len();
+        let pass_id = pass_index as u32;
+        for s in samples {
+            self.index
+                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
+        }
+        let to = self.node_at(end_place, node, Some(pass_index), length);
+        let t0 = samples.first().map_or(0.0, |s| s.time_s);
+        self.d.passes.push(Pass {
+            from: node,
+            direction,
+            probe,
+            reason,
+            to,
+            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
+        });
+        self.pass_len.push(length);
+        self.pass_start.push(start_pose);
+        self.d.stats.exploring_passes += 1;
+        to
+    }
+
     /// Explore by iterations of the tour until no node has a direction left to examine.
     pub(super) fn explore_tour(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
         let mut csf = self.cfg.csf.clone();
@@ -645,7 +695,7 @@ impl Run<'_> {
     /// The next iteration's start: of the nodes with a direction not impossible and not yet
     /// examined, the nearest to the start along the edges found (Algorithm 1, line 4), or to
     /// the robot ([`Order::Nearest`]); its first such direction and probe.
-    fn tour_next(&mut self) -> Option<(usize, Direction, Probe)> {
+    pub(super) fn tour_next(&mut self) -> Option<(usize, Direction, Probe)> {
         self.cut_for_navigation();
         let source = match self.cfg.order {
             Order::FromStart => 0,
@@ -685,7 +735,11 @@ impl Run<'_> {
     /// Go to `target` along the edges found so far, from the node the robot is at (or from
     /// the start after a reset, if it is lost). A replay that does not arrive marks its edge
     /// unusable and the robot plans again from where it stands.
-    fn tour_go_to(&mut self, plant: &mut impl Plant, target: usize) -> Result<(), DiscoveryError> {
+    pub(super) fn tour_go_to(
+        &mut self,
+        plant: &mut impl Plant,
+        target: usize,
+    ) -> Result<(), DiscoveryError> {
         let lever = self.lever_m;
         let bound = 4 * self.d.edges.len().max(self.d.nodes.len()) + 8;
         for _ in 0..bound {
@@ -1121,30 +1175,14 @@ impl Run<'_> {
                 }
             }
         }
-        // Record the pass and its samples.
-        let length: f64 = samples
-            .windows(2)
-            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
-            .sum();
-        let pass_index = self.d.passes.len();
-        let pass_id = pass_index as u32;
-        for s in &samples {
-            self.index
-                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
-        }
-        let to = self.node_at(end_place, node, Some(pass_index), length);
-        let t0 = samples.first().map_or(0.0, |s| s.time_s);
-        self.d.passes.push(Pass {
-            from: node,
-            direction,
-            probe,
-            reason: outcome.reason,
-            to,
-            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
-        });
-        self.pass_len.push(length);
-        self.pass_start.push(start_pose);
-        self.d.stats.exploring_passes += 1;
+        let to = self.record_exploring_pass(
+            node,
+            (direction, probe),
+            outcome.reason,
+            &samples,
+            end_place,
+            start_pose,
+        );
         let mut from = node;
         for (q, d) in seg.leaves.drain(..) {
             let n = self.node_of_place(q, from);

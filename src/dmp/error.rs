@@ -17,7 +17,7 @@ pub enum DmpError {
         expected: &'static str,
     },
     /// The first line is not the expected header.
-    #[error("CSV line {line}: header is `{found}`, expected `{expected}`")]
+    #[error("CSV line {line}: header is `{found}`, expected it to begin with `{expected}`")]
     CsvHeader {
         /// 1-based line number.
         line: usize,
@@ -27,7 +27,7 @@ pub enum DmpError {
         expected: &'static str,
     },
     /// A data line has the wrong number of fields.
-    #[error("CSV line {line}: {found} fields, expected {expected} (t,x,y,z,qw,qx,qy,qz)")]
+    #[error("CSV line {line}: {found} fields, expected {expected}, one per header column")]
     CsvFieldCount {
         /// 1-based line number.
         line: usize,

@@ -91,8 +91,10 @@ impl PoseTrajectory {
         Ok(())
     }
 
-    /// Parses a pose CSV: the header `t,x,y,z,qw,qx,qy,qz`, then one sample per line
-    /// (t in s, position in m, unit quaternion scalar first). Blank lines are skipped.
+    /// Parses a pose CSV: a header whose first columns are `t,x,y,z,qw,qx,qy,qz`, then one
+    /// sample per line (t in s, position in m, unit quaternion scalar first) with as many
+    /// fields as the header has columns; columns after the eighth are ignored. Blank lines
+    /// are skipped.
     /// Quaternions whose norm is within [`QUATERNION_NORM_TOLERANCE`] of 1 are normalised.
     /// Errors name the 1-based line (the header is line 1) and column.
     pub fn parse_csv(text: &str) -> Result<Self, DmpError> {
@@ -108,12 +110,10 @@ impl PoseTrajectory {
                 Some((i, l)) => break (i + 1, l),
             }
         };
-        let header_ok = header
-            .1
-            .split(',')
-            .map(str::trim)
-            .eq(FIELDS.iter().copied());
-        if !header_ok {
+        let columns: Vec<&str> = header.1.split(',').map(str::trim).collect();
+        // Columns after the pose are ignored, so that a richer recording (the path CSV of
+        // `contex follow`, with wrenches and frames) is a demonstration as it stands.
+        if columns.len() < FIELDS.len() || columns[..FIELDS.len()] != FIELDS {
             return Err(DmpError::CsvHeader {
                 line: header.0,
                 found: header.1.trim().to_owned(),
@@ -145,11 +145,11 @@ impl PoseTrajectory {
                 }
                 n += 1;
             }
-            if n != 8 {
+            if n != columns.len() {
                 return Err(DmpError::CsvFieldCount {
                     line,
                     found: n,
-                    expected: 8,
+                    expected: columns.len(),
                 });
             }
             if let Some(&previous_s) = out.times_s.last() {
@@ -338,6 +338,29 @@ mod tests {
         assert!(matches!(
             PoseTrajectory::parse_csv("\n  \n"),
             Err(DmpError::CsvEmpty { .. })
+        ));
+    }
+
+    /// A recording with more columns than the pose (as `contex follow -o` writes) is read
+    /// by its first eight; a row must still have a field for every header column.
+    #[test]
+    fn csv_columns_after_the_pose_are_ignored() {
+        let wide = "t,x,y,z,qw,qx,qy,qz,fx,fy\n0,0,0,0,1,0,0,0,5,6\n1,1,0,0,1,0,0,0,7,8\n";
+        let t = PoseTrajectory::parse_csv(wide).unwrap();
+        assert_eq!(t.times_s, vec![0.0, 1.0]);
+        assert_eq!(t.poses[1].position_m, Vec3::new(1.0, 0.0, 0.0));
+        let ragged = "t,x,y,z,qw,qx,qy,qz,fx\n0,0,0,0,1,0,0,0\n";
+        assert_eq!(
+            PoseTrajectory::parse_csv(ragged),
+            Err(DmpError::CsvFieldCount {
+                line: 2,
+                found: 8,
+                expected: 9
+            })
+        );
+        assert!(matches!(
+            PoseTrajectory::parse_csv("t,x,y,z,qw,qx,qy\n"),
+            Err(DmpError::CsvHeader { line: 1, .. })
         ));
     }
 

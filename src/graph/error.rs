@@ -36,6 +36,14 @@ pub enum GraphError {
         /// What is wrong.
         message: String,
     },
+    /// Neither a built-in graph nor an existing file.
+    #[error("`{name}` is neither a built-in graph ({builtins}) nor an existing file")]
+    UnknownGraph {
+        /// The name or path given.
+        name: String,
+        /// The built-in names, comma-separated.
+        builtins: String,
+    },
     /// The file has no `version` field.
     #[error("{origin}:1:1: field `version`: missing (expected `version: {supported}` for this version of contex)")]
     MissingVersion {

@@ -194,6 +194,38 @@ impl TaskGraph {
         })?;
         TaskGraph::from_ron(&text, &origin)
     }
+
+    /// An existing graph file by path, else a built-in graph by name (see
+    /// [`builtin_graph_names`]); a file of the same name as a built-in graph wins, since a
+    /// graph file is what a user's own work produces.
+    pub fn resolve(name_or_path: &str) -> Result<TaskGraph, GraphError> {
+        let path = Path::new(name_or_path);
+        if path.exists() {
+            return TaskGraph::load(path);
+        }
+        match builtin_graph(name_or_path) {
+            Some(text) => TaskGraph::from_ron(text, &format!("builtin:{name_or_path}")),
+            None => Err(GraphError::UnknownGraph {
+                name: name_or_path.to_string(),
+                builtins: builtin_graph_names().join(", "),
+            }),
+        }
+    }
+}
+
+/// The names of the built-in task graphs (`graphs/*.ron`, embedded in the binary): `example`,
+/// discovered on the built-in `maze`, and `lever-door`, whose edge is a learned force profile.
+pub fn builtin_graph_names() -> &'static [&'static str] {
+    &["example", "lever-door"]
+}
+
+/// The RON text of a built-in task graph, or `None` for an unknown name.
+pub fn builtin_graph(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "example" => include_str!("../../graphs/example.ron"),
+        "lever-door" => include_str!("../../graphs/lever-door.ron"),
+        _ => return None,
+    })
 }
 
 fn syntax(text: &str, origin: &str, e: &ron::error::SpannedError) -> GraphError {

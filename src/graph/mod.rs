@@ -63,7 +63,7 @@ pub use execute::{
     execute_edge, recognise_node, EdgeRun, ExecuteConfig, ExecuteError, ExecutionEnd,
     TransitionOutcome,
 };
-pub use file::{FORMAT_VERSION, MAX_FILE_ID};
+pub use file::{builtin_graph, builtin_graph_names, FORMAT_VERSION, MAX_FILE_ID};
 pub use flat::{FlatGridConfig, FlatGridEnv, FlatGridError};
 pub use hash::{fnv1a_64, ParseHashError, WorldHash};
 pub use ids::{EdgeId, NodeId};

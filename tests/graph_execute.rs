@@ -167,9 +167,9 @@ impl Plant for HandleWatch {
 /// `-z`), and replayed so: after the press the handle spring pushes back against the probe,
 /// which therefore holds the handle from the pull's first step, not only after the 4.5 mm
 /// that confirm a start (as a probe that opens a new way does; `ExecuteConfig::probe_after_m`).
-/// Let go for those 4.5 mm, the handle rose towards the latch's release angle (−0.4 rad)
-/// while the leaf was still within the latch's reach, a quarter of the margin lost. Press,
-/// then pull, over 8 noise seeds.
+/// Let go for those 4.5 mm, the handle would rise towards the latch's release angle
+/// (−0.4 rad) while the leaf is still within the latch's reach. Press, then pull, over 8
+/// noise seeds.
 #[test]
 fn the_door_pull_holds_the_handle_down_from_its_first_step() {
     let (world, graph) = door_graph();
@@ -322,8 +322,9 @@ fn every_edge_of_the_discovered_gearbox_ends_at_its_head() {
         let pose = |n| graph.node(n).unwrap().state.pose;
         let near = |n, p: &contex::math::Vec3| (pose(n).position_m - p).norm() < 0.015;
         let checked: Vec<usize> = (0..view.edges.edges().len()).collect();
-        // The edges that broke: from the 1/2 junction into gear 1 and into gear 2; and the
-        // way into reverse.
+        // The edges hardest to replay: from the 1/2 junction into gear 1 and into gear 2
+        // (their mouths are narrow and the centring spring pushes across them); and the way
+        // into reverse.
         for gear in [&gear_1, &gear_2] {
             assert!(
                 checked.iter().any(|&j| {

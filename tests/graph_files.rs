@@ -206,8 +206,9 @@ fn nan_is_refused_with_its_field() {
     assert!(e.to_string().contains("weights"), "{e}");
 }
 
-/// A zero goal quaternion in a CDMP edge was normalised into NaN, so `export --format ron`
-/// wrote a file that contex then refused; now the file is refused on reading, with a place.
+/// A zero goal quaternion in a CDMP edge cannot be normalised (it would become NaN), so a
+/// graph file holding one is refused on reading, with its place, rather than read into a
+/// graph that `export --format ron` would write and contex then refuse.
 #[test]
 fn a_zero_goal_quaternion_is_refused_on_reading_with_its_place() {
     let text = std::fs::read_to_string(golden("example.ron")).unwrap();

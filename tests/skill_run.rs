@@ -108,8 +108,8 @@ fn run_lever_door_learns_the_pi2_leaf_and_opens_the_door() {
     assert_eq!(e["edges"], serde_json::json!([leaf_edge]), "{e}");
     assert_eq!(s["discovery"]["targets"], 1, "{s}");
 
-    // graph.ron holds the learned force profile on that edge (no longer the zero profile
-    // of the skill file) and reads back; the head is the target.
+    // graph.ron holds the learned force profile on that edge (not the zero profile of the
+    // skill file) and reads back; the head is the target.
     let text = std::fs::read_to_string(dir.join("graph.ron")).unwrap();
     let g = TaskGraph::from_ron(&text, "graph.ron").unwrap_or_else(|e| panic!("{e}"));
     let (_, from, to, edge) = g

@@ -324,7 +324,7 @@ fn pi2_reaches_a_via_point_on_six_axes() {
         pi2.update(batch).unwrap();
     }
     let last = eval(&pi2);
-    // Measured: 309 → 4.9 (1.6 %) with seed 42.
+    // PI² must remove at least 97 % of the via-point cost in 100 updates.
     assert!(last < 0.03 * initial, "cost {initial} → {last}");
     // Smooth result: still pinned, and no sample-to-sample jumps.
     for d in 0..6 {

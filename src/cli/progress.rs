@@ -2,7 +2,7 @@
 //!
 //! Bars are drawn only when stderr is a terminal and `--quiet` was not given; otherwise they
 //! are hidden and cost next to nothing, so callers create them unconditionally. Summaries go
-//! to stdout as before, so `contex … --json | jq` never sees a bar.
+//! to stdout, so `contex … --json | jq` never sees a bar.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -61,7 +61,7 @@
 //! **Blocked.** A contact whose wrench lies within `tangent.blocked_angle_rad` of −t meets the
 //! robot head-on: an end wall, a corner, a rounded dead end. The set-point's push is then
 //! deflected sideways by whatever tilt the wall has, and a tangent that followed that deflection
-//! slides the robot round a rounded end and back the way it came (a capsule-ended tube was
+//! slides the robot round a rounded end and back the way it came (a capsule-ended tube would be
 //! traversed to and fro until the time limit). So while blocked the chord keeps only its part
 //! along the probe (the probe sliding the robot into a side branch is the one way on, as at a T
 //! junction), and nothing without a probe, so the pass stalls. A pass does not count as started

@@ -396,7 +396,7 @@ const SAMPLE_DECIMALS: usize = 6;
 
 /// A number as JSON with [`SAMPLE_DECIMALS`] decimals, trailing zeros trimmed (non-finite
 /// values, which JSON cannot hold, as `null`). Formatted through integers: fixed-precision
-/// float formatting was the larger part of a sample's cost.
+/// float formatting would be the larger part of a sample's cost.
 fn num(s: &mut String, x: f64) {
     const SCALE: f64 = 1e6;
     const _: () = assert!(SAMPLE_DECIMALS == 6);

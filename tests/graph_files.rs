@@ -73,11 +73,21 @@ fn json_summary_has_the_shape_of_world_check() {
 #[test]
 fn dot_colours_nodes_as_the_paper_does() {
     let dot = maze_graph().to_dot(&DotConfig::default());
-    assert!(dot.contains("n0 [label=\"0\", fillcolor=yellow"), "{dot}");
+    assert!(dot.contains("n0 [label=\"S0\", fillcolor=yellow"), "{dot}");
     assert!(dot.contains("fillcolor=green"));
     assert!(dot.contains("fillcolor=orange"));
     assert!(dot.contains("fillcolor=lightblue"));
     assert!(dot.contains("pos=\""));
+    // The legend names every kind by its letter and colour.
+    for cell in [
+        "<td bgcolor=\"yellow\" border=\"1\">S start</td>",
+        "<td bgcolor=\"orange\" border=\"1\">J junction</td>",
+        "<td bgcolor=\"lightblue\" border=\"1\">C corner</td>",
+        "<td bgcolor=\"white\" border=\"1\">D dead end</td>",
+        "<td bgcolor=\"green\" border=\"1\">T target</td>",
+    ] {
+        assert!(dot.contains(cell), "{cell} missing from the legend:\n{dot}");
+    }
 }
 
 /// Height is drawn as a receding axis: a place 0.02 m below the start (a gear lever's

@@ -269,3 +269,132 @@ fn bench_reports_its_workloads() {
         "contex: --sizes: 1 is not a maze side in 2..=100"
     );
 }
+
+/// `contex run` without `-o` writes into `runs/WORLD-SEED/` under the working directory,
+/// says so, and prints the commands that look at what it wrote; its graph.dot draws the
+/// executed walk's edges bold. A user who only types `contex run` must find the results.
+#[test]
+fn run_without_an_output_directory_writes_into_runs_and_says_what_to_open() {
+    let dir = scratch("run-default");
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_contex"))
+        .args(["run", "--runs", "1", "--episodes", "3", "--seed", "2"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let runs = dir.join("runs").join("maze-2");
+    for file in [
+        "graph.ron",
+        "graph.dot",
+        "curve.csv",
+        "curve.svg",
+        "runs.csv",
+        "q_table.csv",
+        "summary.json",
+    ] {
+        assert!(runs.join(file).is_file(), "{file} missing");
+        assert!(
+            out.contains(&format!("wrote runs/maze-2/{file}")),
+            "{file} not reported:\n{out}"
+        );
+    }
+    let next = out
+        .split("\nnext:\n")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{out}"));
+    for hint in [
+        "open runs/maze-2/curve.svg",
+        "dot -Tsvg runs/maze-2/graph.dot -o runs/maze-2/graph.svg",
+        "contex learn runs/maze-2/graph.ron",
+        "contex run maze --rrd runs/maze-2/run.rrd",
+    ] {
+        assert!(next.contains(hint), "`{hint}` missing from:\n{next}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(runs.join("summary.json")).unwrap()).unwrap();
+    let walk = summary["execution"]["edges"].as_array().unwrap();
+    assert!(!walk.is_empty(), "{summary}");
+    let dot = std::fs::read_to_string(runs.join("graph.dot")).unwrap();
+    let bold = dot.lines().filter(|l| l.contains("penwidth=2.5")).count();
+    let distinct: std::collections::BTreeSet<_> = walk.iter().map(|e| e.to_string()).collect();
+    assert_eq!(bold, distinct.len(), "{dot}");
+    assert!(dot.contains("the learned walk"), "{dot}");
+
+    // A second run of the same world and seed replaces the files, and says so.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_contex"))
+        .args([
+            "run",
+            "--runs",
+            "1",
+            "--episodes",
+            "3",
+            "--seed",
+            "2",
+            "--json",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("stdout stays JSON");
+    assert!(
+        stderr(&o).contains("replaced the files of an earlier run in runs/maze-2"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// The path CSV that `contex follow -o` writes (pose, wrenches, frame, set-point) is a
+/// demonstration `contex dmp fit` reads as it stands, and the DMP it writes replays.
+#[test]
+fn dmp_fit_reads_the_csv_that_follow_writes() {
+    let csv = scratch("follow-demo.csv");
+    let dmp = scratch("follow-demo.dmp.ron");
+    let o = contex(&[
+        "follow",
+        "maze",
+        "-d",
+        "+x",
+        "-p",
+        "-n",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(&format!("contex dmp fit {}", csv.display())),
+        "follow suggests fitting its CSV:\n{}",
+        stdout(&o)
+    );
+    let o = contex(&[
+        "dmp",
+        "fit",
+        csv.to_str().unwrap(),
+        "-o",
+        dmp.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["samples"].as_u64().unwrap() > 100, "{v}");
+    assert!(v["rms_position_m"].as_f64().unwrap() < 1e-3, "{v}");
+    assert!(stderr(&o).contains(&format!("wrote {}", dmp.display())));
+    let o = contex(&["demo", "replay", dmp.to_str().unwrap(), "maze", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    // A row that lacks a field of the header is an error naming its line.
+    let ragged = scratch("ragged.csv");
+    std::fs::write(&ragged, "t,x,y,z,qw,qx,qy,qz,fx\n0,0,0,0,1,0,0,0\n").unwrap();
+    let o = contex(&["dmp", "fit", ragged.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("line 2: 8 fields, expected 9"),
+        "{}",
+        stderr(&o)
+    );
+}

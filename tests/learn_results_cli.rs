@@ -133,7 +133,17 @@ fn run_reports_the_measures_and_the_outcome_over_all_runs() {
     );
 
     // The text summary names the measures and the outcome over all runs.
-    let o = contex(&["run", "bayonet", "--runs", "4", "--episodes", "6"]);
+    let out = cli::scratch("learn_results_cli", "run-bayonet");
+    let o = contex(&[
+        "run",
+        "bayonet",
+        "--runs",
+        "4",
+        "--episodes",
+        "6",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     for line in [

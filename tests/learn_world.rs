@@ -198,6 +198,7 @@ fn world_mode_refuses_a_graph_of_another_world() {
 /// policy with the lock forced engaged and forced disengaged.
 #[test]
 fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
+    let out = scratch("run-door");
     let s = ok(&contex(&[
         "run",
         "door",
@@ -206,6 +207,8 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
         "--episodes",
         "15",
         "--json",
+        "-o",
+        out.to_str().unwrap(),
     ]));
     assert_eq!(s["discovery"]["kappa"], 1, "{s}");
     assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
@@ -217,6 +220,7 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
 #[test]
 fn judging_by_sure_success_converges_no_later_than_by_the_optimum() {
     let run = |judge: &str| {
+        let out = scratch(&format!("run-door-judge-{judge}"));
         ok(&contex(&[
             "run",
             "door",
@@ -227,6 +231,8 @@ fn judging_by_sure_success_converges_no_later_than_by_the_optimum() {
             "--judge",
             judge,
             "--json",
+            "-o",
+            out.to_str().unwrap(),
         ]))
     };
     let (optimal, sure) = (run("optimal"), run("sure"));

@@ -322,6 +322,7 @@ fn rerun_cli() -> Option<PathBuf> {
 /// `contex run maze` for one run of two episodes, recorded with `option` (`--mcap` or
 /// `--rrd`) into `file`, one sample in ten.
 fn record_a_short_run(option: &str, file: &std::path::Path) {
+    let out = file.with_extension("files");
     let o = contex(&[
         "run",
         "maze",
@@ -334,6 +335,8 @@ fn record_a_short_run(option: &str, file: &std::path::Path) {
         file.to_str().unwrap(),
         "--decimate",
         "10",
+        "-o",
+        out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

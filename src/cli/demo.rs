@@ -13,7 +13,7 @@ use contex::dmp::{rms_errors, CartesianDmp, DmpConfig};
 use contex::record::{read_pose_stream, PoseStreamEncoding, MAX_DEMO_DURATION_S};
 use contex::world::{resolve_world, Plant, Sim};
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 
 #[derive(Debug, Subcommand)]
 pub enum DemoCommand {
@@ -133,8 +133,17 @@ fn import(a: ImportArgs) -> Result<()> {
         start_m: p(&dmp.start().position_m),
         goal_m: p(&dmp.goal().position_m),
     };
+    let then = match &a.output {
+        Some(p) => vec![Next::new(
+            format!("contex demo replay {} WORLD", p.display()),
+            "execute the DMP in a world through the impedance controller",
+        )],
+        None => Vec::new(),
+    };
+    let guide = written_and_next(&a.output, then);
     if a.json {
         print(&json(&s)?);
+        eprint!("{guide}");
     } else {
         let mut text = format!(
             "{name} {}: {} poses of {} ({}, frame `{}`) over {:.3} s; DMP with {} basis functions reproduces it to {:.3e} m, {:.3e} rad RMS\n",
@@ -146,9 +155,7 @@ fn import(a: ImportArgs) -> Result<()> {
                 s.dropped_duplicate_times
             ));
         }
-        if let Some(path) = &a.output {
-            text.push_str(&format!("wrote {}\n", path.display()));
-        }
+        text.push_str(&guide);
         print(&text);
     }
     Ok(())

@@ -10,11 +10,12 @@ use serde::Serialize;
 
 use contex::dmp::{rms_errors, CartesianDmp, DmpConfig, PoseTrajectory};
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 
 #[derive(Debug, Subcommand)]
 pub enum DmpCommand {
-    /// Fit a DMP to a pose CSV (columns t,x,y,z,qw,qx,qy,qz with a header line).
+    /// Fit a DMP to a pose CSV: a header line whose first columns are t,x,y,z,qw,qx,qy,qz
+    /// (further columns are ignored, so `contex follow -o` writes a demonstration).
     Fit(FitArgs),
 }
 
@@ -80,13 +81,22 @@ pub fn run(cmd: DmpCommand) -> Result<()> {
         max_position_m: err.max_position_m,
         max_angle_rad: err.max_angle_rad,
     };
+    let then = match &a.output {
+        Some(p) => vec![Next::new(
+            format!("contex demo replay {} WORLD", p.display()),
+            "execute the DMP in a world through the impedance controller",
+        )],
+        None => Vec::new(),
+    };
+    let guide = written_and_next([&a.output, &a.rollout].into_iter().flatten(), then);
     if a.json {
         print(&json(&s)?);
+        eprint!("{guide}");
     } else {
-        print(&format!(
+        print(&(format!(
             "{name}: {} samples, {} basis functions\nfit      {:.3} ms\nroll-out {:.3} ms\nRMS error {:.3e} m, {:.3e} rad (max {:.3e} m, {:.3e} rad)\n",
             s.samples, s.basis, s.fit_ms, s.rollout_ms, s.rms_position_m, s.rms_angle_rad, s.max_position_m, s.max_angle_rad
-        ));
+        ) + &guide));
     }
     Ok(())
 }

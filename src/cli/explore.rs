@@ -17,7 +17,7 @@ use contex::record::Recorder;
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 use super::progress::PassProgress;
 use super::record::RecordArgs;
 
@@ -175,7 +175,21 @@ pub fn run(a: ExploreArgs) -> Result<()> {
         warnings
             .push("discovery never saw the goal signal: the graph has no target node".to_string());
     }
+    let then = match &a.output {
+        Some(ron) => vec![Next::new(
+            format!("contex learn {} --mode world --runs 5", ron.display()),
+            "learn the walk to the goal on this graph (Q(λ))",
+        )],
+        None => Vec::new(),
+    };
+    let files: Vec<&PathBuf> = [&a.output, &a.dot, &a.svg]
+        .into_iter()
+        .flatten()
+        .chain(a.record.files())
+        .collect();
+    let guide = written_and_next(files, then);
     if a.json {
+        eprint!("{guide}");
         print(&json(&ExploreSummary {
             world: world.name.clone(),
             strategy: format!("{:?}", a.strategy),
@@ -217,15 +231,10 @@ pub fn run(a: ExploreArgs) -> Result<()> {
                 p[2]
             );
         }
-        for path in [&a.output, &a.dot, &a.svg, &a.record.mcap]
-            .into_iter()
-            .flatten()
-        {
-            let _ = writeln!(s, "wrote {}", path.display());
-        }
         for w in &warnings {
             let _ = writeln!(s, "warning: {w}");
         }
+        s.push_str(&guide);
         print(&s);
     }
     if !goal_seen && !a.allow_no_goal {

@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 
 use contex::graph::{DotConfig, TaskGraph};
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -21,8 +21,9 @@ pub enum Format {
 
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// A task-graph file (RON) written by discovery.
-    graph: PathBuf,
+    /// A task-graph file (RON) written by discovery, or a built-in graph (`example`,
+    /// `lever-door`).
+    graph: String,
     /// What to write.
     #[arg(long, value_enum, default_value_t = Format::Dot)]
     format: Format,
@@ -35,7 +36,7 @@ pub struct ExportArgs {
 }
 
 pub fn run(a: ExportArgs) -> Result<()> {
-    let graph = TaskGraph::load(&a.graph)?;
+    let graph = TaskGraph::resolve(&a.graph)?;
     if !(a.scale.is_finite() && a.scale > 0.0) {
         anyhow::bail!("--scale {}: expected inches per m, finite and > 0", a.scale);
     }
@@ -49,7 +50,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
     match &a.output {
         Some(path) => {
             write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {}", path.display());
+            eprint!("{}", written_and_next([path], Vec::new()));
         }
         None => print(&text),
     }

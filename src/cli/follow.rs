@@ -14,7 +14,7 @@ use contex::spec::{Direction, Probe};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, Sim};
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 use super::record::RecordArgs;
 
 #[derive(Debug, Args)]
@@ -149,8 +149,21 @@ pub fn run(a: FollowArgs) -> Result<()> {
         robot_time_s: out.robot_time_s,
         samples: out.samples,
     };
+    let then = match &a.output {
+        Some(p) => vec![Next::new(
+            format!(
+                "contex dmp fit {} -o {}",
+                p.display(),
+                p.with_extension("dmp.ron").display()
+            ),
+            "a Cartesian DMP of the pass (the CSV is a demonstration)",
+        )],
+        None => Vec::new(),
+    };
+    let guide = written_and_next(a.output.iter().chain(a.record.files()), then);
     if a.json {
         print(&json(&summary)?);
+        eprint!("{guide}");
     } else {
         let why = match summary.reason.as_str() {
             "NotPossible" => "motion not possible",
@@ -171,9 +184,7 @@ pub fn run(a: FollowArgs) -> Result<()> {
             " in {:.3} s of robot time ({} samples)",
             out.robot_time_s, out.samples
         );
-        for file in [&a.output, &a.record.mcap].into_iter().flatten() {
-            let _ = writeln!(s, "wrote {}", file.display());
-        }
+        s.push_str(&guide);
         print(&s);
     }
     Ok(())

@@ -31,7 +31,7 @@ use contex::world::schema::WorldDef;
 use contex::world::{load_world, resolve_world, task_goals, world_to_ron, Plant, Sim};
 
 use super::follow::csf_config_for;
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next};
 use super::record::{LearnWatch, RecordArgs};
 
 /// Where an episode's transitions come from.
@@ -153,8 +153,9 @@ pub struct LearnerSummary {
 
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// A task-graph file (RON) written by `contex explore`.
-    graph: PathBuf,
+    /// A task-graph file (RON) written by `contex explore` or `contex run`, or a built-in
+    /// graph (`example`, discovered on the maze; `lever-door`).
+    graph: String,
     /// Learn on the graph's recorded transitions or in the world.
     #[arg(long, value_enum, default_value = "graph")]
     mode: Mode,
@@ -1381,8 +1382,8 @@ fn metrics_text(m: &LearningMetrics) -> String {
 }
 
 pub fn run(a: LearnArgs) -> Result<()> {
-    let origin = a.graph.display().to_string();
-    let graph = TaskGraph::load(&a.graph)?;
+    let origin = a.graph.clone();
+    let graph = TaskGraph::resolve(&a.graph)?;
     let needs_world = a.mode == Mode::World || a.algo == Algo::FlatQ || a.task.is_some();
     let world = if needs_world || a.world.is_some() {
         Some(world_for(&graph, a.world.as_ref(), &origin)?)
@@ -1455,17 +1456,18 @@ pub fn run(a: LearnArgs) -> Result<()> {
         };
         write_atomic(path, runs_csv(runs).as_bytes())?;
     }
+    let files: Vec<&PathBuf> = [&a.csv, &a.plot, &a.q_table, &a.runs_csv]
+        .into_iter()
+        .flatten()
+        .chain(a.record.files())
+        .collect();
+    let guide = written_and_next(files, Vec::new());
     if a.json {
         print(&json(&outcome)?);
+        eprint!("{guide}");
     } else {
         let mut s = summary_text(&outcome);
-        for p in [&a.csv, &a.plot, &a.q_table, &a.runs_csv]
-            .into_iter()
-            .flatten()
-            .chain(a.record.files())
-        {
-            let _ = writeln!(s, "wrote {}", p.display());
-        }
+        s.push_str(&guide);
         print(&s);
     }
     Ok(())

@@ -1,8 +1,9 @@
-//! Writing results: atomically (temp file + rename, so nothing is ever half-written) and
-//! quietly when stdout is closed early (`contex … | head` is not an error).
+//! Writing results: atomically (temp file + rename, so nothing is ever half-written),
+//! quietly when stdout is closed early (`contex … | head` is not an error), and followed by
+//! what was written and how to look at it.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
@@ -54,4 +55,81 @@ pub fn json<T: serde::Serialize>(value: &T) -> Result<String> {
         serde_json::to_string_pretty(value).context("cannot serialise the result as JSON")?;
     s.push('\n');
     Ok(s)
+}
+
+/// The version of the Rerun viewer that reads contex's `.rrd` files: the `rerun` crate's,
+/// pinned in Cargo.toml (`tests/readme_commands.rs` checks that the two agree).
+pub const RERUN_SDK_VERSION: &str = "0.36.3";
+
+/// A suggestion printed after a command: what to run, and why.
+pub struct Next {
+    command: String,
+    why: String,
+}
+
+impl Next {
+    /// Run `command` to get `why`.
+    pub fn new(command: impl Into<String>, why: impl Into<String>) -> Next {
+        Next {
+            command: command.into(),
+            why: why.into(),
+        }
+    }
+}
+
+/// How to look at `path`, by its kind; `None` for data files (CSV, RON, JSON).
+fn look_at(path: &Path) -> Option<Next> {
+    let p = path.display();
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => Some(Next::new(format!("open {p}"), "in a web browser")),
+        Some("dot") => Some(Next::new(
+            format!("dot -Tsvg {p} -o {}", path.with_extension("svg").display()),
+            "the graph as a picture (Graphviz)",
+        )),
+        Some("rrd") => Some(Next::new(
+            format!("rerun {p}"),
+            format!("the recording (viewer: pip install rerun-sdk=={RERUN_SDK_VERSION})"),
+        )),
+        Some("mcap") => Some(Next::new(
+            format!("open {p}"),
+            "in Foxglove (Open local file); its topics are listed in docs/mcap.md",
+        )),
+        _ => None,
+    }
+}
+
+/// The lines that end a command which wrote `files`: `wrote FILE` for each, then under
+/// `next:` how to look at each picture or recording, then the command's own suggestions.
+pub fn written_and_next<'a>(
+    files: impl IntoIterator<Item = &'a PathBuf>,
+    then: Vec<Next>,
+) -> String {
+    let files: Vec<&PathBuf> = files.into_iter().collect();
+    let mut s = String::new();
+    for f in &files {
+        s.push_str(&format!("wrote {}\n", f.display()));
+    }
+    let next: Vec<Next> = files
+        .iter()
+        .filter_map(|f| look_at(f))
+        .chain(then)
+        .collect();
+    if !next.is_empty() {
+        let width = next
+            .iter()
+            .map(|n| n.command.chars().count())
+            .max()
+            .unwrap_or(0);
+        s.push_str("next:\n");
+        for n in next {
+            let pad = width - n.command.chars().count();
+            s.push_str(&format!(
+                "  {}{}   # {}\n",
+                n.command,
+                " ".repeat(pad),
+                n.why
+            ));
+        }
+    }
+    s
 }

@@ -10,7 +10,7 @@ use clap::Args;
 use serde::Serialize;
 
 use contex::dmp::DmpConfig;
-use contex::graph::{Discoverer, DotConfig, TaskGraph, WorldHash, WorldId};
+use contex::graph::{Discoverer, DotConfig, EdgeId, TaskGraph, WorldHash, WorldId};
 use contex::learn::{curve_with_greedy_csv, runs_csv};
 use contex::record::{Event, Recorder, Tap, TappedPlant};
 use contex::world::schema::WorldDef;
@@ -22,7 +22,7 @@ use super::learn::{
     Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals,
     WalkReport,
 };
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 use super::progress::PassProgress;
 use super::record::{LearnWatch, RecordArgs};
 
@@ -55,7 +55,7 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value = "optimal")]
     judge: JudgeArg,
     /// Write graph.ron, graph.dot, curve.csv, curve.svg, runs.csv, q_table.csv and
-    /// summary.json here.
+    /// summary.json here (default: runs/WORLD-SEED/, or runs/WORLD-TASK-SEED/ with --task).
     #[arg(short, long, value_name = "DIR")]
     output: Option<PathBuf>,
     /// Print the summary as JSON.
@@ -201,7 +201,13 @@ pub fn run(a: RunArgs) -> Result<()> {
         successes_by_draw,
     };
     let mut written = Vec::new();
-    if let Some(dir) = &a.output {
+    let dir = a
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output_dir(&world.name, a.task.as_deref(), a.seed));
+    let replaced = dir.join("summary.json").exists();
+    {
+        let dir = &dir;
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         let reward = match a.reward {
@@ -216,9 +222,14 @@ pub fn run(a: RunArgs) -> Result<()> {
             ),
             None => format!("{}: Q(λ), {} mode{reward}", world.name, a.mode.label()),
         };
+        // The walk run 0's policy took in the final execution, drawn bold in the picture.
+        let walk: Vec<EdgeId> = summary.execution.edges.iter().map(|&e| EdgeId(e)).collect();
         let files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),
-            ("graph.dot", graph.to_dot(&DotConfig::default())),
+            (
+                "graph.dot",
+                graph.to_dot_with_walk(&DotConfig::default(), &walk),
+            ),
             (
                 "curve.csv",
                 summary
@@ -253,8 +264,37 @@ pub fn run(a: RunArgs) -> Result<()> {
             written.push(path);
         }
     }
+    let mut then = vec![Next::new(
+        format!(
+            "contex learn {} --mode world --runs 5",
+            dir.join("graph.ron").display()
+        ),
+        "learn again on the discovered graph, without exploring",
+    )];
+    if a.record.is_empty() {
+        then.push(Next::new(
+            format!(
+                "contex run {} --rrd {}",
+                a.world,
+                dir.join("run.rrd").display()
+            ),
+            "the same run, recorded for Rerun (--mcap FILE for Foxglove)",
+        ));
+    }
+    let mut guide = String::new();
+    if replaced {
+        guide.push_str(&format!(
+            "replaced the files of an earlier run in {}\n",
+            dir.display()
+        ));
+    }
+    guide.push_str(&written_and_next(
+        written.iter().chain(a.record.files()),
+        then,
+    ));
     if a.json {
         print(&json(&summary)?);
+        eprint!("{guide}");
     } else {
         let d = &summary.discovery;
         let mut s = format!(
@@ -275,10 +315,30 @@ pub fn run(a: RunArgs) -> Result<()> {
                 "learned policies executed with the per-episode draw forced off / on (e.g. the door locked / unlocked): {never}/{n} and {always}/{n} reach the goal"
             );
         }
-        for p in written.iter().chain(a.record.files()) {
-            let _ = writeln!(s, "wrote {}", p.display());
-        }
+        s.push_str(&guide);
         print(&s);
     }
     Ok(())
+}
+
+/// Where `contex run` writes without `-o`: `runs/WORLD-SEED/`, with the task's name between
+/// for `--task`, so that runs of other worlds, tasks or seeds keep their files. Characters
+/// other than letters, digits, `-` and `_` in a world file's name become `-`.
+fn default_output_dir(world: &str, task: Option<&str>, seed: u64) -> PathBuf {
+    let clean = |s: &str| -> String {
+        s.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '-'
+                }
+            })
+            .collect()
+    };
+    let name = match task {
+        Some(t) => format!("{}-{}-{seed}", clean(world), clean(t)),
+        None => format!("{}-{seed}", clean(world)),
+    };
+    PathBuf::from("runs").join(name)
 }

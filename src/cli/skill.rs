@@ -17,7 +17,7 @@ use contex::skills::{
     SkillFile, SkillTask, WorldSource,
 };
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 use super::progress;
 use super::record::RecordArgs;
 
@@ -267,11 +267,26 @@ fn train_cmd(a: TrainArgs) -> Result<()> {
         first_success: result.first_success(),
         success_after: result.success_after(),
     };
+    let then = match &a.output {
+        Some(p) => vec![Next::new(
+            format!("contex skill run {}", p.display()),
+            "execute the learned skill once, on a fresh trial",
+        )],
+        None => Vec::new(),
+    };
+    let guide = written_and_next(
+        [&a.csv, &a.plot, &a.output]
+            .into_iter()
+            .flatten()
+            .chain(a.record.files()),
+        then,
+    );
     if a.json {
         print(&json(&summary)?);
+        eprint!("{guide}");
     } else {
         let last = result.episodes.last();
-        print(&format!(
+        print(&(format!(
             "{} on {} with {}: {} updates, {} trials\nnoiseless policy first succeeds after update {}, and from update {} on\nfinal {} of the noiseless policy: {:.2}\nlearned parameters: {:.3?}\n",
             summary.skill,
             summary.world,
@@ -283,7 +298,7 @@ fn train_cmd(a: TrainArgs) -> Result<()> {
             result.score,
             last.map_or(f64::NAN, |e| e.greedy),
             last.map(|e| e.parameters.clone()).unwrap_or_default(),
-        ));
+        ) + &guide));
     }
     Ok(())
 }

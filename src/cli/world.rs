@@ -10,7 +10,7 @@ use contex::world::{
     builtin_names, generate_maze, grid_to_world, resolve_world, world_to_ron, MazeSpec,
 };
 
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, written_and_next, Next};
 
 #[derive(Debug, Subcommand)]
 pub enum WorldCommand {
@@ -74,7 +74,7 @@ pub fn run(cmd: WorldCommand) -> Result<()> {
             let (world, _) = resolve_world(&a.world)?;
             let svg = super::render::world_svg(&world, &ground_truth(&world));
             write_atomic(&a.output, svg.as_bytes())?;
-            eprintln!("wrote {}", a.output.display());
+            eprint!("{}", written_and_next([&a.output], Vec::new()));
             Ok(())
         }
         WorldCommand::List => {
@@ -126,7 +126,23 @@ fn new(a: NewArgs) -> Result<()> {
     match &a.output {
         Some(path) => {
             write_atomic(path, text.as_bytes())?;
-            eprintln!("wrote {}", path.display());
+            let p = path.display();
+            eprint!(
+                "{}",
+                written_and_next(
+                    [path],
+                    vec![
+                        Next::new(
+                            format!("contex world check {p}"),
+                            "its ground-truth nodes and edges"
+                        ),
+                        Next::new(
+                            format!("contex run {p}"),
+                            "explore it, learn the walk to its goal, execute it",
+                        ),
+                    ],
+                )
+            );
         }
         None => print(&text),
     }

@@ -101,9 +101,30 @@ fn dot_draws_a_place_below_another_beside_it() {
         SearchTable::default(),
     )
     .unwrap();
-    let dot = g.to_dot(&DotConfig::default());
+    let fixed = DotConfig {
+        min_node_spacing_in: 0.0,
+        ..DotConfig::default()
+    };
+    let dot = g.to_dot(&fixed);
     assert!(dot.contains("pos=\"0.0000,0.0000!\""), "{dot}");
     assert!(dot.contains("pos=\"-0.2828,-0.2828!\""), "{dot}");
+}
+
+/// A small mechanism is drawn at a larger scale, so that its closest nodes lie an inch
+/// apart and their labels fit: two places 0.02 m apart at 1 in / 0.02 m = 50 in/m; a maze's
+/// 0.1 m cells keep the least scale of 20 in/m (2 in apart).
+#[test]
+fn dot_draws_close_nodes_an_inch_apart() {
+    let mut g = graph_at_the_origin("lanes");
+    g.add_node(
+        NodeState::at(Pose::from_position(Vec3::new(0.02, 0.0, 0.0))),
+        SearchTable::default(),
+    )
+    .unwrap();
+    let dot = g.to_dot(&DotConfig::default());
+    assert!(dot.contains("pos=\"1.0000,0.0000!\""), "{dot}");
+    let cells = maze_graph().to_dot(&DotConfig::default());
+    assert!(cells.contains("pos=\"3.0000,1.0000!\""), "{cells}");
 }
 
 fn load_err(text: &str) -> GraphError {

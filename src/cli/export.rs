@@ -30,7 +30,8 @@ pub struct ExportArgs {
     /// Write here instead of to stdout.
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
-    /// DOT drawing scale in inches per m of world.
+    /// Least DOT drawing scale in inches per m of world; it grows so that no two nodes at
+    /// different places are drawn closer than an inch.
     #[arg(long, default_value_t = DotConfig::default().inches_per_m, value_name = "IN_PER_M")]
     scale: f64,
 }
@@ -43,6 +44,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
     let text = match a.format {
         Format::Dot => graph.to_dot(&DotConfig {
             inches_per_m: a.scale,
+            ..DotConfig::default()
         }),
         Format::Ron => graph.to_ron(),
         Format::Json => json(&graph.summary())?,

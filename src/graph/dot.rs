@@ -1,7 +1,8 @@
 //! DOT (Graphviz) pictures of a task graph, coloured by node kind as in Simonič 2024, Fig. 1.
 //!
 //! Nodes are pinned at their world x–y position (`pos="x,y!"`, in inches, scaled by
-//! [`DotConfig::inches_per_m`]) and the graph asks for the `neato` layout, so
+//! [`DotConfig::inches_per_m`] or more, so that nodes lie at least
+//! [`DotConfig::min_node_spacing_in`] apart) and the graph asks for the `neato` layout, so
 //! `dot -Tsvg graph.dot` draws the maze as it lies. Height is drawn as a receding axis at
 //! full scale (a cavalier projection): z moves a node by z·(cos 45°, sin 45°), so a place
 //! below another (the bottom of a gear lever's push-down, a door handle pressed down) is
@@ -83,14 +84,45 @@ fn html(text: &str) -> String {
 /// How a DOT picture is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DotConfig {
-    /// Drawing scale: inches of picture per m of world (default 20: a 0.1 m maze cell is two
-    /// inches, room for a node and the labels of both directions).
+    /// Least drawing scale: inches of picture per m of world (default 20: a 0.1 m maze cell
+    /// is two inches, room for a node and the labels of both directions).
     pub inches_per_m: f64,
+    /// The scale grows beyond `inches_per_m` until the two closest nodes drawn at different
+    /// places are this far apart, in inches (default 1.0: a node and two edge labels), so
+    /// that a small mechanism (a gear lever's 20 mm lanes) is drawn as legibly as a maze;
+    /// at most 100 times `inches_per_m`. Nodes within 0.1 mm of each other (states of one
+    /// place with different histories) are drawn on top of each other whatever the scale.
+    pub min_node_spacing_in: f64,
 }
 
 impl Default for DotConfig {
     fn default() -> Self {
-        DotConfig { inches_per_m: 20.0 }
+        DotConfig {
+            inches_per_m: 20.0,
+            min_node_spacing_in: 1.0,
+        }
+    }
+}
+
+impl DotConfig {
+    /// The scale, in inches per m, at which nodes drawn at `places_m` (picture coordinates
+    /// in m) are drawn: see [`DotConfig::min_node_spacing_in`].
+    pub fn scale_for(&self, places_m: &[nalgebra::Vector2<f64>]) -> f64 {
+        let mut closest_m = f64::INFINITY;
+        for (i, a) in places_m.iter().enumerate() {
+            for b in &places_m[i + 1..] {
+                let d = (a - b).norm();
+                if d > 1e-4 && d < closest_m {
+                    closest_m = d;
+                }
+            }
+        }
+        let wanted = self.min_node_spacing_in / closest_m;
+        if wanted.is_finite() {
+            wanted.clamp(self.inches_per_m, 100.0 * self.inches_per_m)
+        } else {
+            self.inches_per_m
+        }
     }
 }
 
@@ -166,10 +198,17 @@ impl TaskGraph {
             s,
             "    edge [fontname=\"Helvetica\", fontsize=7, arrowsize=0.6];"
         );
+        // A cavalier projection: z recedes at 45°.
+        let drawn = |p: &crate::math::Vec3| {
+            p.xy() + nalgebra::Vector2::repeat(p.z * std::f64::consts::FRAC_1_SQRT_2)
+        };
+        let places: Vec<_> = self
+            .nodes()
+            .map(|(_, n)| drawn(&n.state.pose.position_m))
+            .collect();
+        let inches_per_m = config.scale_for(&places);
         for (id, n) in self.nodes() {
-            let p = n.state.pose.position_m;
-            let p = (p.xy() + nalgebra::Vector2::repeat(p.z * std::f64::consts::FRAC_1_SQRT_2))
-                * config.inches_per_m;
+            let p = drawn(&n.state.pose.position_m) * inches_per_m;
             let _ = writeln!(
                 s,
                 "    n{} [label=\"{}{}\", fillcolor={}, pos=\"{:.4},{:.4}!\", tooltip={}];",

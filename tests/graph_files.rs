@@ -73,11 +73,21 @@ fn json_summary_has_the_shape_of_world_check() {
 #[test]
 fn dot_colours_nodes_as_the_paper_does() {
     let dot = maze_graph().to_dot(&DotConfig::default());
-    assert!(dot.contains("n0 [label=\"0\", fillcolor=yellow"), "{dot}");
+    assert!(dot.contains("n0 [label=\"S0\", fillcolor=yellow"), "{dot}");
     assert!(dot.contains("fillcolor=green"));
     assert!(dot.contains("fillcolor=orange"));
     assert!(dot.contains("fillcolor=lightblue"));
     assert!(dot.contains("pos=\""));
+    // The legend names every kind by its letter and colour.
+    for cell in [
+        "<td bgcolor=\"yellow\" border=\"1\">S start</td>",
+        "<td bgcolor=\"orange\" border=\"1\">J junction</td>",
+        "<td bgcolor=\"lightblue\" border=\"1\">C corner</td>",
+        "<td bgcolor=\"white\" border=\"1\">D dead end</td>",
+        "<td bgcolor=\"green\" border=\"1\">T target</td>",
+    ] {
+        assert!(dot.contains(cell), "{cell} missing from the legend:\n{dot}");
+    }
 }
 
 /// Height is drawn as a receding axis: a place 0.02 m below the start (a gear lever's
@@ -91,9 +101,30 @@ fn dot_draws_a_place_below_another_beside_it() {
         SearchTable::default(),
     )
     .unwrap();
-    let dot = g.to_dot(&DotConfig::default());
+    let fixed = DotConfig {
+        min_node_spacing_in: 0.0,
+        ..DotConfig::default()
+    };
+    let dot = g.to_dot(&fixed);
     assert!(dot.contains("pos=\"0.0000,0.0000!\""), "{dot}");
     assert!(dot.contains("pos=\"-0.2828,-0.2828!\""), "{dot}");
+}
+
+/// A small mechanism is drawn at a larger scale, so that its closest nodes lie an inch
+/// apart and their labels fit: two places 0.02 m apart at 1 in / 0.02 m = 50 in/m; a maze's
+/// 0.1 m cells keep the least scale of 20 in/m (2 in apart).
+#[test]
+fn dot_draws_close_nodes_an_inch_apart() {
+    let mut g = graph_at_the_origin("lanes");
+    g.add_node(
+        NodeState::at(Pose::from_position(Vec3::new(0.02, 0.0, 0.0))),
+        SearchTable::default(),
+    )
+    .unwrap();
+    let dot = g.to_dot(&DotConfig::default());
+    assert!(dot.contains("pos=\"1.0000,0.0000!\""), "{dot}");
+    let cells = maze_graph().to_dot(&DotConfig::default());
+    assert!(cells.contains("pos=\"3.0000,1.0000!\""), "{cells}");
 }
 
 fn load_err(text: &str) -> GraphError {
@@ -206,8 +237,9 @@ fn nan_is_refused_with_its_field() {
     assert!(e.to_string().contains("weights"), "{e}");
 }
 
-/// A zero goal quaternion in a CDMP edge was normalised into NaN, so `export --format ron`
-/// wrote a file that contex then refused; now the file is refused on reading, with a place.
+/// A zero goal quaternion in a CDMP edge cannot be normalised (it would become NaN), so a
+/// graph file holding one is refused on reading, with its place, rather than read into a
+/// graph that `export --format ron` would write and contex then refuse.
 #[test]
 fn a_zero_goal_quaternion_is_refused_on_reading_with_its_place() {
     let text = std::fs::read_to_string(golden("example.ron")).unwrap();

@@ -20,15 +20,7 @@ impl Run<'_> {
         &mut self,
         plant: &mut impl Plant,
     ) -> Result<(), DiscoveryError> {
-        let mut csf = self.cfg.csf.clone();
-        csf.stop.stop_at_goal = false;
-        self.tour.csf = Some(csf);
-        self.tolerances_from_play();
-        self.probe_node(plant, 0, &[], None)?;
-        if self.tour.play_m.is_none() {
-            self.measure_play(plant)?;
-        }
-        self.record_growth(false);
+        self.start_at_rest(plant)?;
         while let Some((node, direction, _)) = self.tour_next() {
             self.tour_go_to(plant, node)?;
             self.d.stats.iterations += 1;

@@ -629,8 +629,9 @@ impl Run<'_> {
         to
     }
 
-    /// Explore by iterations of the tour until no node has a direction left to examine.
-    pub(super) fn explore_tour(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+    /// The start of the tour and of probe-at-rest: passes that go on through the goal, the
+    /// start node probed at rest and the play measured.
+    pub(super) fn start_at_rest(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
         let mut csf = self.cfg.csf.clone();
         csf.stop.stop_at_goal = false;
         self.tour.csf = Some(csf);
@@ -640,6 +641,12 @@ impl Run<'_> {
             self.measure_play(plant)?;
         }
         self.record_growth(false);
+        Ok(())
+    }
+
+    /// Explore by iterations of the tour until no node has a direction left to examine.
+    pub(super) fn explore_tour(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {
+        self.start_at_rest(plant)?;
         while let Some((node, direction, probe)) = self.tour_next() {
             self.tour_go_to(plant, node)?;
             self.d.stats.iterations += 1;

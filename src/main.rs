@@ -16,6 +16,9 @@ fn main() -> ExitCode {
             if e.downcast_ref::<cli::explore::NoGoal>().is_some() {
                 // Documented in README.md: the task ran, but its graph has no target.
                 ExitCode::from(3)
+            } else if e.downcast_ref::<cli::budget::Spent>().is_some() {
+                // Documented in README.md: a budget ended the run; what it had is written.
+                ExitCode::from(4)
             } else {
                 ExitCode::FAILURE
             }

@@ -76,7 +76,7 @@ fn a_pi2_door_edge_round_trips_and_opens_the_door_in_a_walk() {
         *episodes = 3;
     }
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let learned = train(&s, &mut rng, &mut |_| {}).unwrap();
+    let learned = train(&s, &mut rng, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
     let SkillTask::ForceProfile(profile) = learned.learned.task.clone() else {
         panic!("a force-profile skill")
     };

@@ -66,6 +66,7 @@ fn run(skill: &SkillFile, seed: u64, verbose: bool) -> TrainResult {
                 r.episode, r.trials, r.mean, r.min, r.max, r.success_rate, r.greedy, r.greedy_success, r.parameters
             )
         }
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap_or_else(|e| panic!("{e}"))
 }

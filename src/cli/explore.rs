@@ -4,19 +4,20 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
-use contex::dmp::DmpConfig;
+use contex::dmp::{DmpConfig, MAX_BASIS, MIN_BASIS};
 use contex::graph::{
-    Discoverer, DiscoveryConfig, DotConfig, GraphSummaryEdge, GraphSummaryNode, Strategy,
-    WorldHash, WorldId,
+    Discoverer, Discovery, DiscoveryConfig, DiscoveryError, DotConfig, GraphSummaryEdge,
+    GraphSummaryNode, Strategy, WorldHash, WorldId, MAX_KAPPA,
 };
 use contex::record::Recorder;
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
+use super::budget::{tour_s, Budget, BudgetArgs, Clock, TOURS_PER_RUN};
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
 use super::record::RecordArgs;
@@ -67,6 +68,8 @@ pub struct ExploreArgs {
     #[arg(long)]
     allow_no_goal: bool,
     #[command(flatten)]
+    budget: BudgetArgs,
+    #[command(flatten)]
     record: RecordArgs,
 }
 
@@ -74,6 +77,54 @@ pub struct ExploreArgs {
 #[derive(Debug, thiserror::Error)]
 #[error("discovery of `{0}` never saw the goal signal: the graph has no target node (pass --allow-no-goal to accept it)")]
 pub struct NoGoal(pub String);
+
+/// Write the graph `discovery` found before it failed to `path`; the sentence the error adds
+/// ("; the graph found so far (3 nodes) is in …"), empty when there was nothing to write.
+pub fn keep_partial(
+    discovery: &Discovery,
+    id: WorldId,
+    dmp: &DmpConfig,
+    path: &std::path::Path,
+) -> String {
+    match (
+        discovery.nodes.is_empty(),
+        discovery.to_task_graph(id, dmp, false),
+    ) {
+        (false, Ok(g)) => write_atomic(path, g.to_ron().as_bytes())
+            .map(|()| {
+                format!(
+                    "; the graph found so far ({} nodes) is in {}",
+                    g.node_count(),
+                    path.display()
+                )
+            })
+            .unwrap_or_default(),
+        _ => String::new(),
+    }
+}
+
+/// The error of a failed discovery of `world`: a spent budget as [`Spent`] (exit code 4),
+/// anything else with its cause; `saved` says where the partial graph is.
+pub fn discovery_failed(
+    error: DiscoveryError,
+    world: &str,
+    saved: String,
+    budget: &Budget,
+) -> anyhow::Error {
+    let clock = match error {
+        DiscoveryError::RobotTimeBudget { .. } => Clock::Robot,
+        DiscoveryError::WallTimeBudget { .. } => Clock::Wall,
+        error => {
+            return anyhow::Error::new(error).context(format!("exploring `{world}`{saved}"));
+        }
+    };
+    let mut spent = budget.error(clock, &format!("discovery of `{world}`"), saved);
+    if clock == Clock::Robot {
+        // Discovery was given what was left of the command's budget.
+        spent.limit_s = budget.robot_s;
+    }
+    spent.into()
+}
 
 /// The discovery configuration a world suggests ([`DiscoveryConfig::for_world`]).
 pub fn discovery_config_for(world: &WorldDef) -> DiscoveryConfig {
@@ -109,6 +160,14 @@ pub fn run(a: ExploreArgs) -> Result<()> {
         StrategyArg::Tour => Strategy::Tour,
         StrategyArg::StopAndProbe => Strategy::StopAndProbe,
     };
+    if cfg.kappa > MAX_KAPPA {
+        bail!("--kappa {}: expected 0 to {MAX_KAPPA}", cfg.kappa);
+    }
+    if !(MIN_BASIS..=MAX_BASIS).contains(&a.basis) {
+        bail!("--basis {}: expected {MIN_BASIS} to {MAX_BASIS}", a.basis);
+    }
+    let budget = a.budget.start(TOURS_PER_RUN * tour_s(&world))?;
+    budget.limit(&mut cfg);
     let mut sim = Sim::new(&world, a.seed);
     let mut sinks = a.record.open()?;
     sinks.world(&world);
@@ -125,23 +184,9 @@ pub fn run(a: ExploreArgs) -> Result<()> {
             || PathBuf::from(format!("{}.partial.ron", world.name)),
             |p| p.with_extension("partial.ron"),
         );
-        let saved = match (
-            discovery.nodes.is_empty(),
-            discovery.to_task_graph(id, &dmp, false),
-        ) {
-            (false, Ok(g)) => write_atomic(&partial, g.to_ron().as_bytes())
-                .map(|()| {
-                    format!(
-                        "; the graph found so far ({} nodes) is in {}",
-                        g.node_count(),
-                        partial.display()
-                    )
-                })
-                .unwrap_or_default(),
-            _ => String::new(),
-        };
+        let saved = keep_partial(&discovery, id, &dmp, &partial);
         let _ = sinks.close();
-        return Err(anyhow::Error::new(error).context(format!("exploring `{}`{saved}", world.name)));
+        return Err(discovery_failed(error, &world.name, saved, &budget));
     }
     let graph = discovery.to_task_graph(id.clone(), &dmp, a.keep_paths)?;
     // The recording ends with the graph as written (its real CDMPs and world id).

@@ -24,12 +24,13 @@ use contex::learn::{
     Environment, EpisodeObserver, GoalIndex, GoalSequence, GraphEnv, GreedyCurve, KnownOutcomes,
     LearningCurve, LearningMetrics, NodeId, OptimalCost, PlotConfig, PolicyCriterion,
     QLambdaConfig, QTable, ReferenceLine, Reward, Runs, RunsConfig, SequenceOracle, StateId, Walk,
-    WalkConfig,
+    WalkConfig, MAX_EPISODES, MAX_RUNS,
 };
 use contex::record::{Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{load_world, resolve_world, task_goals, world_to_ron, Plant, Sim};
 
+use super::budget::{stopped, tour_s, BudgetArgs, LearningStopped, Metered, TOURS_PER_RUN};
 use super::follow::csf_config_for;
 use super::output::{json, print, write_atomic};
 use super::record::{LearnWatch, RecordArgs};
@@ -203,7 +204,68 @@ pub struct LearnArgs {
     #[command(flatten)]
     learner: LearnerArgs,
     #[command(flatten)]
+    budget: BudgetArgs,
+    #[command(flatten)]
     record: RecordArgs,
+}
+
+/// `--runs` and `--episodes` within 1 ..= [`MAX_RUNS`] and 1 ..= [`MAX_EPISODES`].
+pub fn check_counts(runs: u32, episodes: u32) -> Result<()> {
+    for (flag, v, cap) in [
+        ("--runs", runs, MAX_RUNS),
+        ("--episodes", episodes, MAX_EPISODES),
+    ] {
+        if !(1..=cap).contains(&v) {
+            bail!("{flag} {v}: expected 1 to {cap}");
+        }
+    }
+    Ok(())
+}
+
+/// The default robot-time budget of learning in `world`: [`TOURS_PER_RUN`] tours of the
+/// world per episode of every run.
+pub fn learning_budget_s(world: &WorldDef, runs: u32, episodes: u32) -> f64 {
+    TOURS_PER_RUN * tour_s(world) * f64::from(runs) * f64::from(episodes)
+}
+
+/// Write what a batch stopped by its budget has learned: every episode as CSV
+/// ([`runs_csv`]) to `runs_path`, and every run's Q table to `q_path`. Returns the sentence
+/// the error adds ("; 3 of 20 runs … are in …").
+pub fn keep_stopped(
+    graph: &TaskGraph,
+    runs: &Runs,
+    planned_runs: u32,
+    task: Option<&SequenceGoals>,
+    runs_path: &std::path::Path,
+    q_path: Option<&std::path::Path>,
+) -> String {
+    let episodes: usize = runs.runs.iter().map(|r| r.episodes.len()).sum();
+    let mut kept = Vec::new();
+    if write_atomic(runs_path, runs_csv(runs).as_bytes()).is_ok() {
+        kept.push(runs_path.display().to_string());
+    }
+    if let Some(q) = q_path {
+        let tables: Vec<QTable> = runs.runs.iter().map(|r| r.table.clone()).collect();
+        if write_atomic(q, q_table_csv(graph, &tables, task).as_bytes()).is_ok() {
+            kept.push(q.display().to_string());
+        }
+    }
+    if kept.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; the {episodes} episodes of the {} run(s) begun (of {planned_runs}) are in {}",
+        runs.runs.len(),
+        kept.join(" and ")
+    )
+}
+
+/// `path` with `.partial` before its extension: `runs.csv` → `runs.partial.csv`.
+pub fn partial_path(path: &std::path::Path) -> PathBuf {
+    match path.extension() {
+        Some(ext) => path.with_extension(format!("partial.{}", ext.to_string_lossy())),
+        None => path.with_extension("partial"),
+    }
 }
 
 /// What to learn and how.
@@ -531,6 +593,7 @@ impl LearnerArgs {
                 "discount" => "--gamma",
                 "trace_decay" => "--lambda",
                 "exploration.greedy_probability" => "--epsilon",
+                "max_steps_per_episode" => "--max-steps",
                 other => other,
             };
             anyhow::anyhow!("{flag} {}: expected {}", e.value, e.expected)
@@ -873,7 +936,8 @@ fn learn_single(
                     &mut judge.clone(),
                     observer,
                     &mut rng,
-                )?;
+                )
+                .map_err(stopped)?;
                 finish(&mut outcome, &runs, &band);
                 // Execute the learned policy once more: in the world if there is one.
                 for (r, run) in runs.runs.iter().enumerate() {
@@ -923,7 +987,8 @@ fn learn_single(
                     &mut oracle,
                     observer,
                     &mut rng,
-                )?;
+                )
+                .map_err(stopped)?;
                 finish(&mut outcome, &runs, &band);
                 if let Some((first, rest)) = envs.split_first() {
                     let mut all = first.outcome_model();
@@ -981,7 +1046,8 @@ fn learn_single(
                 &mut judge,
                 observer,
                 &mut rng,
-            )?;
+            )
+            .map_err(stopped)?;
             finish(&mut outcome, &runs, &band);
             outcome.metric_optimum = (cells != u32::MAX).then_some(f64::from(cells));
             for (r, (run, env)) in runs.runs.iter().zip(envs.iter_mut()).enumerate() {
@@ -1066,7 +1132,7 @@ fn learn_sequence(
                 &mut oracle,
                 observer,
                 &mut rng,
-            )?;
+            ).map_err(stopped)?;
             finish(&mut outcome, &runs, &band);
             for (r, run) in runs.runs.iter().enumerate() {
                 let (walk, _) =
@@ -1082,7 +1148,7 @@ fn learn_sequence(
                 &mut oracle,
                 observer,
                 &mut rng,
-            )?;
+            ).map_err(stopped)?;
             finish(&mut outcome, &runs, &band);
             if let Some((first, rest)) = envs.split_first() {
                 let mut all = first.inner().outcome_model();
@@ -1389,11 +1455,7 @@ pub fn run(a: LearnArgs) -> Result<()> {
     } else {
         None
     };
-    for (field, v) in [("--runs", a.runs), ("--episodes", a.episodes)] {
-        if v == 0 {
-            bail!("{field} must be at least 1");
-        }
-    }
+    check_counts(a.runs, a.episodes)?;
     let task = match (&a.task, &world) {
         (Some(name), Some(w)) => Some(SequenceGoals::new(&graph, w, name)?),
         _ => None,
@@ -1421,9 +1483,41 @@ pub fn run(a: LearnArgs) -> Result<()> {
         tap.world(w);
     }
     tap.graph(&graph);
+    // Robot time by default only where learning moves the robot.
+    let default_s = match (&world, a.mode == Mode::World || a.algo == Algo::FlatQ) {
+        (Some(w), true) => learning_budget_s(w, a.runs, a.episodes),
+        _ => super::budget::MAX_BUDGET_S,
+    };
+    let mut budget = a.budget.start(default_s)?;
     let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
-    let outcome = learn_observed(&graph, world.as_ref(), &plan, &tap, &mut watch)?;
+    let mut metered = Metered::new(&mut watch, &mut budget);
+    let learned = learn_observed(&graph, world.as_ref(), &plan, &tap, &mut metered);
+    let spent = metered.spent;
     drop(watch);
+    let outcome = match learned {
+        Ok(o) => o,
+        Err(e) => {
+            let (Some(clock), Some(LearningStopped(runs))) = (spent, e.downcast_ref()) else {
+                return Err(e);
+            };
+            // Keep every episode: beside --runs-csv (else in the working folder) and --q-table.
+            let runs_path = a.runs_csv.as_deref().map_or_else(
+                || PathBuf::from(format!("{}.runs.partial.csv", graph.config().world.name)),
+                partial_path,
+            );
+            let q_path = a.q_table.as_deref().map(partial_path);
+            let kept = keep_stopped(
+                &graph,
+                runs,
+                plan.runs,
+                plan.task.as_ref(),
+                &runs_path,
+                q_path.as_deref(),
+            );
+            let _ = tap.finish();
+            return Err(budget.error(clock, "learning", kept).into());
+        }
+    };
     tap.finish()?;
     let curve_csv = outcome
         .curve

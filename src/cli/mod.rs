@@ -1,6 +1,7 @@
 //! Argument parsing and the subcommands of the `contex` binary.
 
 mod bench;
+pub(crate) mod budget;
 mod demo;
 mod dmp;
 pub(crate) mod explore;

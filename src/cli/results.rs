@@ -22,6 +22,9 @@ use super::output::print;
 use super::progress;
 use super::run::explore;
 
+/// Most threads `--jobs` starts.
+pub const MAX_JOBS: usize = 256;
+
 #[derive(Debug, Args)]
 pub struct ResultsArgs {
     /// Independent runs per experiment (the paper: 20).
@@ -38,7 +41,7 @@ pub struct ResultsArgs {
     /// well under a minute.
     #[arg(long, value_delimiter = ',', value_name = "WORLD,...")]
     only: Vec<String>,
-    /// Learning batches run at once, on as many threads [default: the machine's cores].
+    /// Learning batches run at once, on as many threads [default: the machine's cores; at most 256].
     /// Every batch is seeded on its own, so the output is the same bytes at any number.
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
@@ -434,14 +437,12 @@ pub fn run(a: ResultsArgs) -> Result<()> {
             known.join(", ")
         );
     }
-    if a.jobs == Some(0) {
-        anyhow::bail!("--jobs must be at least 1");
-    }
-    for (field, v) in [("--runs", a.runs), ("--episodes", a.episodes)] {
-        if v == 0 {
-            anyhow::bail!("{field} must be at least 1");
+    if let Some(j) = a.jobs {
+        if !(1..=MAX_JOBS).contains(&j) {
+            anyhow::bail!("--jobs {j}: expected 1 to {MAX_JOBS}");
         }
     }
+    super::learn::check_counts(a.runs, a.episodes)?;
     let jobs = a.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
 
@@ -16,11 +16,12 @@ use contex::record::{Event, Recorder, Tap, TappedPlant};
 use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
-use super::explore::discovery_config_for;
+use super::budget::{tour_s, Budget, BudgetArgs, LearningStopped, Metered, TOURS_PER_RUN};
+use super::explore::{discovery_config_for, discovery_failed, keep_partial};
 use super::learn::{
-    execute_policy, learn_observed, plot, q_table_csv, successes_by_draw, summary_text, walk_line,
-    Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals,
-    WalkReport,
+    check_counts, execute_policy, keep_stopped, learn_observed, learning_budget_s, plot,
+    q_table_csv, successes_by_draw, summary_text, walk_line, Algo, JudgeArg, LearnOutcome,
+    LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
 };
 use super::output::{json, print, write_atomic};
 use super::progress::PassProgress;
@@ -64,6 +65,8 @@ pub struct RunArgs {
     #[command(flatten)]
     learner: LearnerArgs,
     #[command(flatten)]
+    budget: BudgetArgs,
+    #[command(flatten)]
     record: RecordArgs,
 }
 
@@ -96,41 +99,75 @@ struct RunSummary {
 
 /// Explore `world` and return its task graph.
 pub fn explore(world: &WorldDef, seed: u64) -> Result<TaskGraph> {
-    explore_recorded(world, seed, &mut ())
+    let (cfg, dmp) = (discovery_config_for(world), DmpConfig::with_basis(30));
+    let discovery = Discoverer::new(cfg)?
+        .run(&mut Sim::new(world, seed))
+        .with_context(|| format!("exploring `{}`", world.name))?;
+    Ok(discovery.to_task_graph(world_id(world), &dmp, false)?)
 }
 
-/// [`explore`], telling `recorder` what discovery does.
-pub fn explore_recorded(
-    world: &WorldDef,
-    seed: u64,
-    recorder: &mut dyn Recorder,
-) -> Result<TaskGraph> {
-    let cfg = discovery_config_for(world);
-    let mut sim = Sim::new(world, seed);
-    let discovery = Discoverer::new(cfg)?
-        .run_recorded(&mut sim, &mut &mut *recorder)
-        .with_context(|| format!("exploring `{}`", world.name))?;
-    let id = WorldId {
+fn world_id(world: &WorldDef) -> WorldId {
+    WorldId {
         name: world.name.clone(),
         hash: WorldHash::of_ron_text(&world_to_ron(world)),
-    };
-    Ok(discovery.to_task_graph(id, &DmpConfig::with_basis(30), false)?)
+    }
+}
+
+/// [`explore`] within what is left of `budget`, telling `recorder` what discovery does; on
+/// failure the graph found so far is written to `partial`.
+fn explore_within(
+    world: &WorldDef,
+    seed: u64,
+    budget: &mut Budget,
+    partial: &std::path::Path,
+    recorder: &mut dyn Recorder,
+) -> Result<TaskGraph> {
+    let mut cfg = discovery_config_for(world);
+    budget.limit(&mut cfg);
+    let dmp = DmpConfig::with_basis(30);
+    let mut sim = Sim::new(world, seed);
+    let (discovery, failed) = Discoverer::new(cfg)?.run_keeping(&mut sim, &mut &mut *recorder);
+    budget.spend(discovery.stats.robot_time_s);
+    if let Some(error) = failed {
+        let saved = keep_partial(&discovery, world_id(world), &dmp, partial);
+        return Err(discovery_failed(error, &world.name, saved, budget));
+    }
+    Ok(discovery.to_task_graph(world_id(world), &dmp, false)?)
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
-    for (field, v) in [("--runs", a.runs), ("--episodes", a.episodes)] {
-        if v == 0 {
-            bail!("{field} must be at least 1");
-        }
-    }
+    check_counts(a.runs, a.episodes)?;
     a.learner.config(Algo::QLambda, a.reward)?;
     let (world, _origin) = resolve_world(&a.world)?;
+    // One budget over discovery and learning: a discovery's and every episode's worth.
+    let mut budget = a
+        .budget
+        .start(TOURS_PER_RUN * tour_s(&world) + learning_budget_s(&world, a.runs, a.episodes))?;
+    // What a cut run keeps goes into the output directory, or the working folder.
+    let keep_in = |name: &str| match &a.output {
+        Some(dir) => dir.join(name),
+        None => PathBuf::from(format!("{}.{name}", world.name)),
+    };
+    if let Some(dir) = &a.output {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    }
     // One recording over discovery, learning and the final execution.
     let mut sinks = a.record.open()?;
     sinks.world(&world);
     let mut graph = {
         let mut progress = PassProgress::new("explore");
-        explore_recorded(&world, a.seed, &mut (&mut sinks, &mut progress))?
+        let partial = match &a.output {
+            Some(dir) => dir.join("graph.partial.ron"),
+            None => PathBuf::from(format!("{}.partial.ron", world.name)),
+        };
+        explore_within(
+            &world,
+            a.seed,
+            &mut budget,
+            &partial,
+            &mut (&mut sinks, &mut progress),
+        )?
     };
     let leaves = super::skill::train_world_leaves(&mut graph, &world, a.seed)?;
     let tap = if a.record.is_empty() {
@@ -157,9 +194,33 @@ pub fn run(a: RunArgs) -> Result<()> {
         judge: a.judge,
     };
     let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");
-    let outcome = learn_observed(&graph, Some(&world), &plan, &tap, &mut watch)
-        .with_context(|| format!("learning on the task graph of `{}`", world.name))?;
+    let mut metered = Metered::new(&mut watch, &mut budget);
+    let learned = learn_observed(&graph, Some(&world), &plan, &tap, &mut metered);
+    let spent = metered.spent;
     drop(watch);
+    let outcome = match learned {
+        Ok(o) => o,
+        Err(e) => {
+            let (Some(clock), Some(LearningStopped(runs))) = (spent, e.downcast_ref()) else {
+                return Err(e.context(format!("learning on the task graph of `{}`", world.name)));
+            };
+            // The graph is whole: keep it beside what was learned.
+            let mut kept = keep_stopped(
+                &graph,
+                runs,
+                plan.runs,
+                task.as_ref(),
+                &keep_in("runs.partial.csv"),
+                Some(&keep_in("q_table.partial.csv")),
+            );
+            let graph_path = keep_in("graph.ron");
+            if write_atomic(&graph_path, graph.to_ron().as_bytes()).is_ok() {
+                kept.push_str(&format!("; the graph is in {}", graph_path.display()));
+            }
+            let _ = tap.finish();
+            return Err(budget.error(clock, "learning", kept).into());
+        }
+    };
     // Execute run 0's learned policy once more, in a fresh episode of the world.
     let table = outcome
         .tables
@@ -202,8 +263,6 @@ pub fn run(a: RunArgs) -> Result<()> {
     };
     let mut written = Vec::new();
     if let Some(dir) = &a.output {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         let reward = match a.reward {
             RewardArg::InverseSteps => "",
             RewardArg::Constant => ", constant reward",

@@ -1,5 +1,6 @@
 //! `contex skill train|run`: learn a leaf skill on its world, execute a learned one.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -14,9 +15,10 @@ use contex::learn::{
 use contex::record::{Event, Stamp};
 use contex::skills::{
     run_skill, train_recorded, EpisodeReport, LearnerSpec, PolicySpec, PrimitiveOutcome, SkillCost,
-    SkillFile, SkillTask, WorldSource,
+    SkillFile, SkillTask, WorldSource, MAX_UPDATES,
 };
 
+use super::budget::BudgetArgs;
 use super::output::{json, print, write_atomic};
 use super::progress;
 use super::record::RecordArgs;
@@ -51,6 +53,8 @@ pub struct TrainArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    budget: BudgetArgs,
     #[command(flatten)]
     record: RecordArgs,
 }
@@ -185,8 +189,8 @@ pub fn run(cmd: SkillCommand) -> Result<()> {
 fn train_cmd(a: TrainArgs) -> Result<()> {
     let mut skill = load(&a.skill)?;
     if let Some(e) = a.episodes {
-        if e == 0 {
-            anyhow::bail!("--episodes must be at least 1");
+        if !(1..=MAX_UPDATES).contains(&e) {
+            anyhow::bail!("--episodes {e}: expected 1 to {MAX_UPDATES}");
         }
         match &mut skill.learner {
             LearnerSpec::Power { episodes, .. }
@@ -195,11 +199,9 @@ fn train_cmd(a: TrainArgs) -> Result<()> {
         }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
-    let total = match &skill.learner {
-        LearnerSpec::Power { episodes, .. }
-        | LearnerSpec::Reinforce { episodes, .. }
-        | LearnerSpec::Pi2 { episodes, .. } => *episodes,
-    };
+    let total = skill.updates();
+    let mut budget = a.budget.start(skill.max_training_robot_time_s())?;
+    let mut spent = None;
     let tap = a.record.tap(Stamp::default())?;
     if let Ok(WorldSource::World(w)) = WorldSource::resolve(&skill.world) {
         tap.world(&w);
@@ -232,12 +234,49 @@ fn train_cmd(a: TrainArgs) -> Result<()> {
                     "fails"
                 }
             ));
+            budget.spend(r.robot_time_s);
+            spent = budget.spent();
+            if spent.is_some() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
         },
         &tap,
     )
     .with_context(|| format!("training {}", a.skill.display()))?;
     bar.finish_and_clear();
     tap.set_episode(None);
+    if let (Some(clock), true) = (spent, result.stopped) {
+        // Keep what was learned: the skill after the last update done, and its curve.
+        let _ = tap.finish();
+        let skill_path = a.output.as_deref().map_or_else(
+            || PathBuf::from(format!("{}.partial.skill.ron", skill.name)),
+            |p| p.with_extension("partial.ron"),
+        );
+        let mut kept = Vec::new();
+        if write_atomic(&skill_path, result.learned.to_ron().as_bytes()).is_ok() {
+            kept.push(skill_path.display().to_string());
+        }
+        if let Some(p) = &a.csv {
+            let p = super::learn::partial_path(p);
+            if write_atomic(&p, curve_csv(&result.episodes).as_bytes()).is_ok() {
+                kept.push(p.display().to_string());
+            }
+        }
+        let kept = if kept.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; the skill after update {} of {total} is in {}",
+                result.episodes.len(),
+                kept.join(" and its curve in ")
+            )
+        };
+        return Err(budget
+            .error(clock, &format!("training {}", a.skill.display()), kept)
+            .into());
+    }
     tap.finish()?;
     if let Some(p) = &a.csv {
         write_atomic(p, curve_csv(&result.episodes).as_bytes())?;

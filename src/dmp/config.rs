@@ -46,6 +46,13 @@ pub enum Integrator {
     Heun,
 }
 
+/// Fewest Gaussian basis functions per dimension (`DmpConfig::n_basis`).
+pub const MIN_BASIS: usize = 2;
+
+/// Most Gaussian basis functions per dimension (`DmpConfig::n_basis`): the fit solves a
+/// system of this size.
+pub const MAX_BASIS: usize = 100_000;
+
 /// Configuration of a Cartesian DMP (position + unit-quaternion orientation).
 ///
 /// The defaults are those of Ude et al. (2014): α_z = 48, β_z = α_z / 4 (critical damping),
@@ -100,7 +107,8 @@ impl DmpConfig {
         }
     }
 
-    /// Checks every field against its valid range.
+    /// Checks every field against its valid range (`n_basis` in [`MIN_BASIS`] ..=
+    /// [`MAX_BASIS`]).
     pub fn validate(&self) -> Result<(), DmpError> {
         fn positive(field: &'static str, value: f64) -> Result<(), DmpError> {
             if value.is_finite() && value > 0.0 {
@@ -113,7 +121,7 @@ impl DmpConfig {
                 })
             }
         }
-        if self.n_basis < 2 || self.n_basis > 100_000 {
+        if !(MIN_BASIS..=MAX_BASIS).contains(&self.n_basis) {
             return Err(DmpError::InvalidParameter {
                 field: "n_basis",
                 value: self.n_basis as f64,

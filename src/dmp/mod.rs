@@ -53,7 +53,7 @@ mod trajectory;
 
 pub use basis::phase_at;
 pub use cartesian::{CartesianDmp, DmpState, MAX_ROLLOUT_STEPS, MAX_SUBSTEPS};
-pub use config::{DmpConfig, Integrator, Regression};
+pub use config::{DmpConfig, Integrator, Regression, MAX_BASIS, MIN_BASIS};
 pub use error::DmpError;
 pub use fit::MIN_FIT_SAMPLES;
 pub use quat::{align_hemisphere, orientation_error, quat_log_s3};

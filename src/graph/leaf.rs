@@ -165,7 +165,8 @@ pub fn train_leaf_edges<P: Plant>(
         let mut plant = plant_for_seed(rng.next_u64());
         let mut eval_plant = plant_for_seed(rng.next_u64());
         let trained = train_on(&skill, &mut plant, &mut eval_plant, rng, &mut |r| {
-            progress(&name, r)
+            progress(&name, r);
+            std::ops::ControlFlow::Continue(())
         })
         .map_err(|problem| LeafError::Train {
             skill: name.clone(),

@@ -4,6 +4,8 @@
 //!
 //! See [`run_many`], [`Runs::curve`], [`Runs::convergence`] and [`quantile_sorted`].
 
+use std::ops::ControlFlow;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -36,6 +38,13 @@ impl Default for RunsConfig {
         }
     }
 }
+
+/// Most independent runs in a batch (`RunsConfig::runs`): every run keeps its table and
+/// every episode's record.
+pub const MAX_RUNS: u32 = 1_000;
+
+/// Most episodes per run (`RunsConfig::episodes`).
+pub const MAX_EPISODES: u32 = 10_000;
 
 /// One run: its seed, every episode, and the oracle's verdict after every episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -112,8 +121,9 @@ where
     run_many_observed(learner, config, make_env, oracle, &mut (), rng)
 }
 
-/// Watches a batch of learning runs episode by episode (a progress bar, a recording). It
-/// only receives; what is learned does not depend on it. `()` watches nothing.
+/// Watches a batch of learning runs episode by episode (a progress bar, a recording, a
+/// budget). It receives, and what is learned does not depend on it, except that
+/// [`EpisodeObserver::proceed`] may end the batch after an episode. `()` watches nothing.
 pub trait EpisodeObserver {
     /// Episode `episode` (from 0) of run `run` begins.
     fn episode_started(&mut self, _run: RunId, _episode: u32) {}
@@ -126,6 +136,12 @@ pub trait EpisodeObserver {
         _record: &EpisodeRecord,
         _reward: f64,
     ) {
+    }
+    /// Asked after every episode (after [`EpisodeObserver::episode_finished`]):
+    /// `Break` ends the batch there with [`LearnError::Stopped`], which keeps every
+    /// episode run so far. Default `Continue`.
+    fn proceed(&mut self) -> ControlFlow<()> {
+        ControlFlow::Continue(())
     }
 }
 
@@ -146,11 +162,19 @@ where
     O: Oracle<E>,
 {
     learner.validate()?;
-    if config.runs == 0 {
+    if !(1..=MAX_RUNS).contains(&config.runs) {
         return Err(ConfigError {
             field: "runs",
-            value: 0.0,
-            expected: "at least 1",
+            value: f64::from(config.runs),
+            expected: "1 to 1000 (MAX_RUNS)",
+        }
+        .into());
+    }
+    if !(1..=MAX_EPISODES).contains(&config.episodes) {
+        return Err(ConfigError {
+            field: "episodes",
+            value: f64::from(config.episodes),
+            expected: "1 to 10 000 (MAX_EPISODES)",
         }
         .into());
     }
@@ -182,6 +206,22 @@ where
                 .map_err(LearnError::Environment)?;
             greedy_optimal.push(verdict.optimal);
             greedy_cost.push(verdict.cost);
+            if observer.proceed().is_break() {
+                runs.push(RunRecord {
+                    run,
+                    seed,
+                    episodes,
+                    greedy_optimal,
+                    greedy_cost,
+                    table: q.into_table(),
+                });
+                return Err(LearnError::Stopped {
+                    runs: Box::new(Runs {
+                        learner: *learner,
+                        runs,
+                    }),
+                });
+            }
         }
         runs.push(RunRecord {
             run,

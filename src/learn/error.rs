@@ -33,6 +33,14 @@ pub enum LearnError<E: std::error::Error + 'static> {
         /// The configured limit.
         limit: u32,
     },
+    /// The observer ended the batch ([`EpisodeObserver::proceed`](super::EpisodeObserver::proceed)).
+    /// `runs` holds every episode run so far: the runs finished, and the run it ended last,
+    /// with its table as it was then.
+    #[error("the batch was stopped after {} episodes", runs.runs.iter().map(|r| r.episodes.len()).sum::<usize>())]
+    Stopped {
+        /// The runs so far.
+        runs: Box<super::Runs>,
+    },
     /// The table would exceed 2³² state-action pairs.
     #[error("the Q table would exceed 2^32 state-action pairs")]
     TooManyEntries,

@@ -53,7 +53,8 @@ mod walk;
 pub use baseline::{bfs_path, dijkstra_path, Path};
 pub use curve::{
     quantile_sorted, run_many, run_many_observed, Band, BandConfig, ConvergenceSummary,
-    EpisodeObserver, EpisodeStats, LearningCurve, RunId, RunRecord, Runs, RunsConfig,
+    EpisodeObserver, EpisodeStats, LearningCurve, RunId, RunRecord, Runs, RunsConfig, MAX_EPISODES,
+    MAX_RUNS,
 };
 pub use env::{ActionId, CostKind, Environment, StateId, StepCost, Transition};
 pub use error::{ConfigError, LearnError};
@@ -67,7 +68,7 @@ pub use output::{
 };
 pub use qlambda::{
     EpisodeEnd, EpisodeRecord, EpsilonGreedy, ExploreDecay, QLambda, QLambdaConfig, Reward,
-    TraceKind,
+    TraceKind, MAX_STEPS_PER_EPISODE,
 };
 pub use robust::{KnownOutcomes, OutcomeModel, PolicyCriterion};
 pub use table::QTable;

@@ -125,6 +125,10 @@ impl Default for QLambdaConfig {
     }
 }
 
+/// Most steps an episode may take (`max_steps_per_episode`): a million edges per episode,
+/// far beyond any walk through a graph that fits in memory.
+pub const MAX_STEPS_PER_EPISODE: u32 = 1_000_000;
+
 impl QLambdaConfig {
     /// Plain one-step Q-learning: the defaults with λ = 0 (the baseline without traces).
     pub fn q_learning() -> QLambdaConfig {
@@ -196,8 +200,8 @@ impl QLambdaConfig {
         check(
             "max_steps_per_episode",
             f64::from(self.max_steps_per_episode),
-            self.max_steps_per_episode >= 1,
-            "at least 1",
+            (1..=MAX_STEPS_PER_EPISODE).contains(&self.max_steps_per_episode),
+            "1 to 1 000 000 (MAX_STEPS_PER_EPISODE)",
         )?;
         check(
             "initial_q",

@@ -23,6 +23,9 @@
 //! every one of them reaches the world's goal (cut through; door open). These roll-outs are
 //! not used for learning and not counted as trials.
 
+use std::cell::Cell;
+use std::ops::ControlFlow;
+
 use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
@@ -396,6 +399,39 @@ impl SkillFile {
         })
     }
 
+    /// Updates the learner makes (`learner.episodes`).
+    pub fn updates(&self) -> usize {
+        match &self.learner {
+            LearnerSpec::Power { episodes, .. }
+            | LearnerSpec::Reinforce { episodes, .. }
+            | LearnerSpec::Pi2 { episodes, .. } => *episodes,
+        }
+    }
+
+    /// Roll-outs per update (`learner.trials`, `learner.rollouts`).
+    pub fn rollouts_per_update(&self) -> usize {
+        match &self.learner {
+            LearnerSpec::Power { trials, .. } | LearnerSpec::Reinforce { trials, .. } => *trials,
+            LearnerSpec::Pi2 { rollouts, .. } => *rollouts,
+        }
+    }
+
+    /// The longest robot time one roll-out can take, in s: a TFF specification's
+    /// `max_duration_s`, a force profile's duration.
+    pub fn longest_rollout_s(&self) -> f64 {
+        match &self.task {
+            SkillTask::Tff(t) => t.spec.max_duration_s,
+            SkillTask::ForceProfile(f) => f.duration_s(),
+        }
+    }
+
+    /// The most robot time training can take, in s: every update's roll-outs and
+    /// evaluations at [`SkillFile::longest_rollout_s`].
+    pub fn max_training_robot_time_s(&self) -> f64 {
+        (self.updates() * (self.rollouts_per_update() + self.evaluations)) as f64
+            * self.longest_rollout_s()
+    }
+
     /// A built-in skill by name (see [`builtin_skill_names`]) or else a skill file's path.
     pub fn resolve(name_or_path: &str) -> Result<SkillFile, SkillFileError> {
         if let Some(text) = builtin_skill(name_or_path) {
@@ -581,6 +617,8 @@ pub struct EpisodeReport {
     pub greedy_success: bool,
     /// The mean parameters after the update (for a force profile: its mean force per axis).
     pub parameters: Vec<f64>,
+    /// Robot time of the update, in s: its roll-outs and the evaluations after it.
+    pub robot_time_s: f64,
 }
 
 /// The result of training a skill.
@@ -592,6 +630,9 @@ pub struct TrainResult {
     pub learned: SkillFile,
     /// `"return"` (higher is better) or `"cost"` (lower is better).
     pub score: &'static str,
+    /// `true` if the caller's `progress` ended training before the skill's last update:
+    /// `episodes` and `learned` are then the updates done.
+    pub stopped: bool,
 }
 
 impl TrainResult {
@@ -642,6 +683,7 @@ impl EpisodeReport {
         successes: usize,
         (greedy, greedy_success): (f64, bool),
         parameters: Vec<f64>,
+        robot_time_s: f64,
     ) -> EpisodeReport {
         EpisodeReport {
             episode: e + 1,
@@ -653,6 +695,7 @@ impl EpisodeReport {
             greedy,
             greedy_success,
             parameters,
+            robot_time_s,
         }
     }
 }
@@ -689,12 +732,13 @@ pub fn door_rollout(
     Ok(out.goal_reached && !out.force_limit)
 }
 
-/// Train `skill` on its world; `progress` sees every update as it finishes. All randomness
+/// Train `skill` on its world; `progress` sees every update as it finishes, and `Break`
+/// ends training there ([`TrainResult::stopped`]). All randomness
 /// comes from `rng`: the training and evaluation plants' seeds and the exploration.
 pub fn train(
     skill: &SkillFile,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
 ) -> Result<TrainResult, TrainError> {
     train_recorded(skill, rng, progress, &Tap::off())
 }
@@ -704,7 +748,7 @@ pub fn train(
 pub fn train_recorded(
     skill: &SkillFile,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
     tap: &Tap,
 ) -> Result<TrainResult, TrainError> {
     let world = WorldSource::resolve(&skill.world)?;
@@ -723,16 +767,26 @@ pub fn train_on(
     plant: &mut dyn Plant,
     eval_plant: &mut dyn Plant,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
 ) -> Result<TrainResult, TrainError> {
+    let meter = Meter::default();
+    let plant = &mut Metered {
+        plant,
+        meter: &meter,
+    };
+    let eval_plant = &mut Metered {
+        plant: eval_plant,
+        meter: &meter,
+    };
+    let meter = &meter;
     match (&skill.task, &skill.learner, &skill.cost) {
         (SkillTask::Tff(t), LearnerSpec::Power { .. }, SkillCost::Cutting(r)) => {
             match t.policy.build()? {
                 BuiltPolicy::Linear(p) => {
-                    train_power(skill, t, p, r, plant, eval_plant, rng, progress)
+                    train_power(skill, t, p, r, plant, eval_plant, meter, rng, progress)
                 }
                 BuiltPolicy::Gaussian(p) => {
-                    train_power(skill, t, p, r, plant, eval_plant, rng, progress)
+                    train_power(skill, t, p, r, plant, eval_plant, meter, rng, progress)
                 }
                 BuiltPolicy::None => Err(TrainError::Mismatch("PoWER needs a policy to learn")),
             }
@@ -740,20 +794,64 @@ pub fn train_on(
         (SkillTask::Tff(t), LearnerSpec::Reinforce { .. }, SkillCost::Cutting(r)) => {
             match t.policy.build()? {
                 BuiltPolicy::Linear(p) => {
-                    train_reinforce(skill, t, p, r, plant, eval_plant, rng, progress)
+                    train_reinforce(skill, t, p, r, plant, eval_plant, meter, rng, progress)
                 }
                 BuiltPolicy::Gaussian(p) => {
-                    train_reinforce(skill, t, p, r, plant, eval_plant, rng, progress)
+                    train_reinforce(skill, t, p, r, plant, eval_plant, meter, rng, progress)
                 }
                 BuiltPolicy::None => Err(TrainError::Mismatch("REINFORCE needs a policy to learn")),
             }
         }
         (SkillTask::ForceProfile(f), LearnerSpec::Pi2 { .. }, SkillCost::Door(c)) => {
-            train_pi2(skill, f, c, plant, eval_plant, rng, progress)
+            train_pi2(skill, f, c, plant, eval_plant, meter, rng, progress)
         }
         _ => Err(TrainError::Mismatch(
             "the task, learner and cost of the skill do not fit together",
         )),
+    }
+}
+
+/// The robot time the plants of one training run were stepped, in s, since it was last
+/// taken: each update's [`EpisodeReport::robot_time_s`].
+#[derive(Default)]
+struct Meter {
+    robot_s: Cell<f64>,
+}
+
+impl Meter {
+    fn take_s(&self) -> f64 {
+        self.robot_s.replace(0.0)
+    }
+}
+
+/// A plant that adds every control period it is stepped to a [`Meter`].
+struct Metered<'a> {
+    plant: &'a mut dyn Plant,
+    meter: &'a Meter,
+}
+
+impl Plant for Metered<'_> {
+    fn step(
+        &mut self,
+        command: &crate::math::Wrench,
+    ) -> Result<crate::world::Measurement, crate::world::PlantError> {
+        let m = self.plant.step(command)?;
+        self.meter
+            .robot_s
+            .set(self.meter.robot_s.get() + self.plant.control_period_s());
+        Ok(m)
+    }
+
+    fn measurement(&self) -> crate::world::Measurement {
+        self.plant.measurement()
+    }
+
+    fn control_period_s(&self) -> f64 {
+        self.plant.control_period_s()
+    }
+
+    fn reset(&mut self) -> Result<crate::world::Measurement, crate::world::PlantError> {
+        self.plant.reset()
     }
 }
 
@@ -797,8 +895,9 @@ fn train_power<P: super::policy::AxisPolicy + Parameterized + Clone>(
     reward: &CuttingReward,
     plant: &mut dyn Plant,
     eval_plant: &mut dyn Plant,
+    meter: &Meter,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
 ) -> Result<TrainResult, TrainError> {
     let LearnerSpec::Power {
         std,
@@ -845,11 +944,16 @@ fn train_power<P: super::policy::AxisPolicy + Parameterized + Clone>(
             successes,
             (greedy, ok),
             power.parameters().to_vec(),
+            meter.take_s(),
         );
-        progress(&report);
+        let flow = progress(&report);
         reports.push(report);
+        if flow.is_break() {
+            break;
+        }
     }
     Ok(TrainResult {
+        stopped: reports.len() < *episodes,
         episodes: reports,
         learned: learned_tff(skill, t, power.parameters()),
         score: "return",
@@ -872,8 +976,9 @@ fn train_reinforce<P: DifferentiablePolicy + Clone>(
     reward: &CuttingReward,
     plant: &mut dyn Plant,
     eval_plant: &mut dyn Plant,
+    meter: &Meter,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
 ) -> Result<TrainResult, TrainError> {
     let LearnerSpec::Reinforce {
         noise_std,
@@ -888,6 +993,8 @@ fn train_reinforce<P: DifferentiablePolicy + Clone>(
     let mut trace = CuttingTrace::with_capacity(geometry, TRACE_CAPACITY);
     let mut learner = Reinforce::new(policy.parameters().to_vec(), *config)?;
     let mut reports = Vec::with_capacity(*episodes);
+    // A diverged learner ends early by itself; only the caller's stop counts here.
+    let mut stopped = false;
     for e in 0..*episodes {
         let mut batch: Vec<(Eligibility, f64)> = Vec::with_capacity(*trials);
         let mut successes = 0;
@@ -922,14 +1029,20 @@ fn train_reinforce<P: DifferentiablePolicy + Clone>(
             successes,
             (greedy, ok),
             learner.parameters().to_vec(),
+            meter.take_s(),
         );
-        progress(&report);
+        let flow = progress(&report);
         reports.push(report);
         if !finite {
             break;
         }
+        if flow.is_break() {
+            stopped = true;
+            break;
+        }
     }
     Ok(TrainResult {
+        stopped,
         episodes: reports,
         learned: learned_tff(skill, t, learner.parameters()),
         score: "return",
@@ -943,8 +1056,9 @@ fn train_pi2(
     cost: &DoorCost,
     plant: &mut dyn Plant,
     eval_plant: &mut dyn Plant,
+    meter: &Meter,
     rng: &mut dyn RngCore,
-    progress: &mut dyn FnMut(&EpisodeReport),
+    progress: &mut dyn FnMut(&EpisodeReport) -> ControlFlow<()>,
 ) -> Result<TrainResult, TrainError> {
     let LearnerSpec::Pi2 {
         episodes,
@@ -1007,13 +1121,18 @@ fn train_pi2(
                 .iter()
                 .map(|p| p.iter().sum::<f64>() / p.len().max(1) as f64)
                 .collect(),
+            meter.take_s(),
         );
-        progress(&report);
+        let flow = progress(&report);
         reports.push(report);
+        if flow.is_break() {
+            break;
+        }
     }
     let mut learned = skill.clone();
     learned.task = SkillTask::ForceProfile(current);
     Ok(TrainResult {
+        stopped: reports.len() < *episodes,
         episodes: reports,
         learned,
         score: "cost",

@@ -435,6 +435,40 @@ fn slot_truth(world: &WorldDef, slot: &SlotDef) -> Truth {
     Truth { nodes, edges }
 }
 
+/// Robot time of one tour of a world's ground truth, in s: every edge of [`ground_truth`]
+/// travelled once at `speed_m_per_s` (a slot's tubes once each way; a chain's `truth`
+/// edges as the file lists them), and never less than [`MIN_TOUR_S`], so that a world whose
+/// truth has no edges (a held chain without a `truth` section) still gets a tour's worth.
+///
+/// It measures a world's size in robot time, and the CLI's default budgets are multiples
+/// of it (20 tours for `explore`; see `contex explore --help`). It sets how long a run may
+/// take, never what the run does.
+///
+/// ```
+/// use contex::world::resolve_world;
+/// use contex::world::truth::{ground_truth, tour_bound_s};
+/// let (world, _) = resolve_world("maze").unwrap();
+/// let metres: f64 = ground_truth(&world).edges.iter().map(|e| e.length_m).sum();
+/// assert!((tour_bound_s(&world, 0.05) - metres / 0.05).abs() < 1e-9);
+/// ```
+pub fn tour_bound_s(world: &WorldDef, speed_m_per_s: f64) -> f64 {
+    let metres: f64 = ground_truth(world)
+        .edges
+        .iter()
+        .map(|e| e.length_m)
+        .filter(|l| l.is_finite())
+        .sum();
+    let t = metres / speed_m_per_s;
+    if t.is_finite() {
+        t.max(MIN_TOUR_S)
+    } else {
+        MIN_TOUR_S
+    }
+}
+
+/// The shortest tour [`tour_bound_s`] gives, in s (10 s of robot time).
+pub const MIN_TOUR_S: f64 = 10.0;
+
 /// What `contex world check --json` prints: the world, its size and its ground truth.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WorldSummary {

@@ -559,6 +559,58 @@ fn disconnected_tube_is_named() {
     assert!(e.contains("does not connect"), "{e}");
 }
 
+/// A tube that crosses two others without sharing a point would make a junction the tube
+/// list does not have: refused, naming the tube.
+#[test]
+fn tubes_that_cross_without_sharing_a_point_are_refused() {
+    // S (0.05, 0.05) to J8 (0.25, 0.25) runs through the corner C4 at (0.15, 0.15).
+    let t = edit("(8, 9)]", "(8, 9), (0, 8)]");
+    let e = broken(&t);
+    let (l, c) = pos_of(&t, "(0, 8)]");
+    assert!(
+        e.starts_with(&format!(
+            "{ORIGIN}:{l}:{c}: field `mechanism.Slot.tubes[9]`: tube 9 (points 0–8) shares no point with, but comes within 0.0000 m of, tube"
+        )),
+        "{e}"
+    );
+    assert!(e.contains("2 × clearance_m = 0.004 m"), "{e}");
+}
+
+/// Two tubes from one point at a sliver of an angle run inside each other.
+#[test]
+fn tubes_that_leave_a_point_side_by_side_are_refused() {
+    // From J1 (0.15, 0.05) beside tube 1–2, ending 2 mm off it (the gap is 4 mm).
+    let t = edit(
+        "[0.35, 0.25], // 9 T  cell (2,3)",
+        "[0.35, 0.25], [0.3, 0.052],",
+    )
+    .replacen("(8, 9)]", "(8, 9), (1, 10)]", 1);
+    let e = broken(&t);
+    let (l, c) = pos_of(&t, "(1, 10)]");
+    assert!(
+        e.starts_with(&format!(
+            "{ORIGIN}:{l}:{c}: field `mechanism.Slot.tubes[9]`: tube 9 (points 1–10) leaves point 1 at an acute angle to, and within 0.0020 m of, tube 1 (points 1–2)"
+        )),
+        "{e}"
+    );
+}
+
+/// Tubes that pass close but more than two clearances apart, or meet at a shared point at any
+/// angle, are accepted.
+#[test]
+fn tubes_apart_or_meeting_at_a_shared_point_are_accepted() {
+    // A stub from C4 (0.15, 0.15) towards D5 that stops 5 mm short of it: 5 mm > 4 mm.
+    let near = edit(
+        "[0.35, 0.25], // 9 T  cell (2,3)",
+        "[0.35, 0.25], [0.245, 0.15],",
+    )
+    .replacen("(8, 9)]", "(8, 9), (4, 10)]", 1);
+    parse_world(&near, ORIGIN).unwrap_or_else(|e| panic!("{e}"));
+    // A diagonal from J1 at 45° to the tube 1–2 it shares J1 with, ending well clear of it.
+    let diagonal = edit("(8, 9)]", "(8, 9), (1, 5)]");
+    parse_world(&diagonal, ORIGIN).unwrap_or_else(|e| panic!("{e}"));
+}
+
 #[test]
 fn nan_is_rejected_where_it_is() {
     let t = edit("[0.25, 0.15], // 5", "[0.25, NaN], // 5");

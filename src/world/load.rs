@@ -32,7 +32,9 @@
 //! - slots: 1–3 distinct coordinates, one value per coordinate in every point, tube indices in
 //!   range, tubes of non-zero length, no duplicate tubes or points, every point used, the
 //!   network connected through shared points (tubes that cross without sharing a point do not
-//!   meet), and the start inside the free region;
+//!   meet), tubes apart except at their shared points (centre lines more than
+//!   `2 · clearance_m` apart, and tubes that share a point at an acute angle parting before
+//!   either ends), and the start inside the free region;
 //! - chains: axes non-zero, `min < max`, `initial` within the limits, the start at the grip;
 //! - gates and conditions: indices in range, points of the slot's dimension, probabilities in
 //!   [0, 1], blocks that fit the mechanism; `max_substep_s <= control_period_s`;
@@ -1324,6 +1326,7 @@ fn validate_slot(slot: &SlotDef, start: &PoseDef) -> Check {
         slot.clearance_m,
         (span, "the span of the slot's tubes"),
     )?;
+    tubes_apart(slot)?;
 
     let wall = &slot.wall;
     let wf = format!("{SLOT}.wall");
@@ -1432,6 +1435,171 @@ fn band(names: [&str; 4], (coord, centre, half_width): (usize, f64, f64), k: usi
         half_width,
         "a half-width in m or rad",
     )
+}
+
+/// Distance from point `p` to the segment `a–b` of length > 0.
+fn point_segment_distance(p: &[f64; 3], a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let r = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let f = ((r[0] * d[0] + r[1] * d[1] + r[2] * d[2]) / dd).clamp(0.0, 1.0);
+    let e = [r[0] - f * d[0], r[1] - f * d[1], r[2] - f * d[2]];
+    (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+}
+
+/// Closest distance between segments `a0–a1` and `b0–b1`, both of length > 0 (Ericson, *Real-Time Collision
+/// Detection*, 2005, § 5.1.9).
+fn segment_distance(a0: &[f64; 3], a1: &[f64; 3], b0: &[f64; 3], b1: &[f64; 3]) -> f64 {
+    let sub = |x: &[f64; 3], y: &[f64; 3]| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+    let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    let (d1, d2, r) = (sub(a1, a0), sub(b1, b0), sub(a0, b0));
+    let (aa, ee, f) = (dot(&d1, &d1), dot(&d2, &d2), dot(&d2, &r));
+    let (c, b) = (dot(&d1, &r), dot(&d1, &d2));
+    // Both segments have length > 0 (checked before).
+    let denom = aa * ee - b * b;
+    let mut sa = if denom > 0.0 {
+        ((b * f - c * ee) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut tb = (b * sa + f) / ee;
+    if tb < 0.0 {
+        tb = 0.0;
+        sa = (-c / aa).clamp(0.0, 1.0);
+    } else if tb > 1.0 {
+        tb = 1.0;
+        sa = ((b - c) / aa).clamp(0.0, 1.0);
+    }
+    let p = [a0[0] + d1[0] * sa, a0[1] + d1[1] * sa, a0[2] + d1[2] * sa];
+    let q = [b0[0] + d2[0] * tb, b0[1] + d2[1] * tb, b0[2] + d2[2] * tb];
+    let d = sub(&p, &q);
+    dot(&d, &d).sqrt()
+}
+
+/// Tubes stay apart except at their shared points, so that the free region has the network's
+/// topology (the ground truth and the robot's graph assume it): two tubes that share no point
+/// keep their centre lines more than `2 · clearance_m` apart (else their free regions touch
+/// and make a passage no tube lists), and two that share a point and meet at an acute angle
+/// part before either ends (each one's far end more than `2 · clearance_m` from the other's
+/// centre line; else one runs inside the other). Distances in slot space, rotations as arc
+/// length on `lever_m`. The first offending pair found is reported (the same for the same
+/// file).
+///
+/// Candidate pairs come from a uniform grid of cells at least twice that gap wide, each tube
+/// entered at points along it no more than half a cell apart: two tubes closer than the gap
+/// have such points less than a cell apart, so in the same or neighbouring cells.
+fn tubes_apart(slot: &SlotDef) -> Check {
+    let gap = 2.0 * slot.clearance_m;
+    let at = |p: usize| -> [f64; 3] {
+        let mut v = [0.0; 3];
+        for (k, x) in slot.points[p].iter().take(3).enumerate() {
+            v[k] = x * slot.scale_m(k);
+        }
+        v
+    };
+    let segs: Vec<([f64; 3], [f64; 3])> = slot.tubes.iter().map(|&(a, b)| (at(a), at(b))).collect();
+    let len = |(a, b): &([f64; 3], [f64; 3])| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let shares = |t: usize, u: usize| {
+        let ((a, b), (c, d)) = (slot.tubes[t], slot.tubes[u]);
+        a == c || a == d || b == c || b == d
+    };
+    let report = |t: usize, u: usize, what: String| {
+        let ((a, b), (c, d)) = (slot.tubes[t], slot.tubes[u]);
+        problem(
+            format!("{SLOT}.tubes[{u}]"),
+            format!("tube {u} (points {c}–{d}) {what} tube {t} (points {a}–{b}) (expected tubes more than 2 × clearance_m = {gap} m apart except where they share a point; let tubes that meet share a point index)"),
+        )
+    };
+    // Tubes that share a point: at an acute angle, each far end clear of the other tube.
+    let mut at_point: Vec<Vec<usize>> = vec![Vec::new(); slot.points.len()];
+    for (t, &(a, b)) in slot.tubes.iter().enumerate() {
+        at_point[a].push(t);
+        at_point[b].push(t);
+    }
+    let far = |t: usize, p: usize| {
+        let (a, b) = slot.tubes[t];
+        if a == p {
+            b
+        } else {
+            a
+        }
+    };
+    for (shared, tubes) in at_point.iter().enumerate() {
+        for (i, &t) in tubes.iter().enumerate() {
+            for &u in &tubes[i + 1..] {
+                let (p, pt, pu) = (at(shared), at(far(t, shared)), at(far(u, shared)));
+                let along: f64 = (0..3).map(|k| (pt[k] - p[k]) * (pu[k] - p[k])).sum();
+                if along <= 0.0 {
+                    continue; // at a right angle or wider they part at the shared point
+                }
+                let d =
+                    point_segment_distance(&pu, &p, &pt).min(point_segment_distance(&pt, &p, &pu));
+                if d <= gap {
+                    let (t, u) = (t.min(u), t.max(u));
+                    return Err(report(
+                        t,
+                        u,
+                        format!(
+                            "leaves point {shared} at an acute angle to, and within {d:.4} m of,"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    // Tubes that share no point: candidates from the grid.
+    let total: f64 = segs.iter().map(len).sum();
+    let cell = (2.0 * gap).max(total / segs.len() as f64);
+    let key = |p: &[f64; 3]| -> [i64; 3] {
+        let k = |x: f64| (x / cell).floor() as i64;
+        [k(p[0]), k(p[1]), k(p[2])]
+    };
+    let mut entries: Vec<([i64; 3], usize)> = Vec::new();
+    for (t, s) in segs.iter().enumerate() {
+        let n = (len(s) / (0.5 * cell)).ceil().max(1.0) as usize;
+        for i in 0..=n {
+            let f = i as f64 / n as f64;
+            let p = [
+                s.0[0] + (s.1[0] - s.0[0]) * f,
+                s.0[1] + (s.1[1] - s.0[1]) * f,
+                s.0[2] + (s.1[2] - s.0[2]) * f,
+            ];
+            entries.push((key(&p), t));
+        }
+    }
+    entries.sort_unstable();
+    entries.dedup();
+    for &(k, u) in &entries {
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let n = [k[0] + dx, k[1] + dy, k[2] + dz];
+                    let from = entries.partition_point(|e| e.0 < n);
+                    for &(k2, t) in &entries[from..] {
+                        if k2 != n {
+                            break;
+                        }
+                        if t >= u || shares(t, u) {
+                            continue;
+                        }
+                        let (a, b) = &segs[t];
+                        let (c, d) = &segs[u];
+                        let dist = segment_distance(a, b, c, d);
+                        if dist <= gap {
+                            return Err(report(
+                                t,
+                                u,
+                                format!("shares no point with, but comes within {dist:.4} m of,"),
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Every tube must be reachable from the start's tube through shared points.

@@ -350,7 +350,9 @@ fn build(f: FileV1) -> Result<TaskGraph, Problem> {
             ));
         }
     }
-    let mut edge_slots: Vec<Option<(NodeId, NodeId, TaskEdge)>> = Vec::new();
+    // The edges by id; the ids between them are holes.
+    let mut edge_slots: std::collections::BTreeMap<usize, (NodeId, NodeId, TaskEdge)> =
+        std::collections::BTreeMap::new();
     for (i, e) in f.edges.iter().enumerate() {
         let field = |name: &str| format!("edges[{i}].{name}");
         if e.id.0 >= MAX_FILE_ID {
@@ -374,30 +376,43 @@ fn build(f: FileV1) -> Result<TaskGraph, Problem> {
                 .map_err(|err| (field("path"), format!("{err}")))?;
         }
         let ix = e.id.0 as usize;
-        if edge_slots.len() <= ix {
-            edge_slots.resize_with(ix + 1, || None);
-        }
-        edge_slots[ix] = Some((
-            e.from,
-            e.to,
-            TaskEdge {
-                primitive: e.primitive.clone(),
-                direction: e.direction,
-                probe: e.probe,
-                length_m: e.length_m,
-                duration_s: e.duration_s,
-                path: e.path.clone(),
-            },
-        ));
+        edge_slots.insert(
+            ix,
+            (
+                e.from,
+                e.to,
+                TaskEdge {
+                    primitive: e.primitive.clone(),
+                    direction: e.direction,
+                    probe: e.probe,
+                    length_m: e.length_m,
+                    duration_s: e.duration_s,
+                    path: e.path.clone(),
+                },
+            ),
+        );
     }
     let mut vacant_edges = Vec::new();
-    let filler = edge_slots
-        .iter()
-        .flatten()
-        .next()
-        .map(|(_, _, e)| e.clone());
-    for (ix, slot) in edge_slots.into_iter().enumerate() {
-        let id = match slot {
+    // The holes' placeholder is the smallest edge there is (a 2-basis CDMP, no path), so a
+    // file whose ids run up to MAX_FILE_ID costs slots, not copies of a real edge.
+    let filler = edge_slots.values().next().and_then(|(_, _, e)| {
+        let dmp = crate::dmp::CartesianDmp::from_parameters(
+            crate::dmp::DmpConfig::with_basis(crate::dmp::MIN_BASIS),
+            1.0,
+            Pose::IDENTITY,
+            Pose::IDENTITY,
+            vec![[0.0; 6]; crate::dmp::MIN_BASIS],
+        )
+        .ok()?;
+        Some(TaskEdge {
+            primitive: EdgePrimitive::Cdmp(dmp),
+            path: None,
+            ..e.clone()
+        })
+    });
+    let end = edge_slots.keys().next_back().map_or(0, |&last| last + 1);
+    for ix in 0..end {
+        let id = match edge_slots.remove(&ix) {
             Some((a, b, e)) => graph.add_edge(a.ix(), b.ix(), e),
             None => {
                 // A hole needs some edge weight for a moment; there is at least one real edge
@@ -410,7 +425,10 @@ fn build(f: FileV1) -> Result<TaskGraph, Problem> {
         };
         debug_assert_eq!(id.index(), ix);
     }
-    for id in vacant_edges {
+    // Newest first: petgraph links a node's edges newest first and unlinks an edge by walking
+    // that list, so the holes (all on the start node) go in constant time each, not in time
+    // growing with their number (an edge id near MAX_FILE_ID made a million of them).
+    for id in vacant_edges.into_iter().rev() {
         graph.remove_edge(id);
     }
     for id in vacant_nodes {

@@ -10,7 +10,13 @@
 //! - if the reader accepts the input, write it back through contex's own writer and read that
 //!   back (no file contex wrote is refused on reading);
 //! - for an accepted world, build its simulator and step it for 0.1 s of robot time, and
-//!   compute its ground truth (`world check`), also without a panic.
+//!   compute its ground truth (`world check`), also without a panic;
+//! - stage 2: explore an accepted world (also a grid's) within a budget of
+//!   [`STAGE2_ROBOT_S`] of robot time, and execute an accepted skill once (`skill run`); each
+//!   must end within its budget: discovery's robot time at most the budget and one pass and
+//!   one replay past it (the budget is checked between passes), a skill's roll-out within its
+//!   longest duration, and either in less than [`STAGE2_WALL_S`] of wall-clock time. A run
+//!   past its budget is a failure.
 //!
 //! MCAP input must also not reach the `mcap` crate's panic: the caught-panic error of
 //! `record::read_pose_stream` counts as a failure here, so the length checks before the crate
@@ -18,14 +24,17 @@
 //!
 //! `cargo test --test fuzz_inputs` runs a short round (a few hundred cases per kind);
 //! `cargo test --release --test fuzz_inputs -- --ignored` runs ≥ 100 000 cases per kind
-//! (`CONTEX_FUZZ_CASES` sets the number) and prints the counts. Inputs that once failed are
-//! kept in `tests/data/fuzz/` and checked by `fuzz_regressions_are_refused_without_a_panic`.
+//! (`CONTEX_FUZZ_CASES` sets the number, `CONTEX_FUZZ_KINDS=graph,dmp` the kinds) and
+//! prints the counts. An abort (out of memory, stack overflow) cannot be caught in the
+//! process: with `CONTEX_FUZZ_LAST=FILE` every case is written to `FILE` before it runs, so
+//! the input of an abort is left there. Inputs that once failed are kept in
+//! `tests/data/fuzz/` and checked by `fuzz_regressions_are_refused_without_a_panic`.
 
 use std::io::Cursor;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use contex::dmp::{CartesianDmp, DmpConfig, PoseTrajectory};
-use contex::graph::TaskGraph;
+use contex::graph::{Discoverer, DiscoveryConfig, TaskGraph};
 use contex::math::{Pose, Quat, Vec3, Wrench};
 use contex::record::{read_pose_stream, ImportError};
 use contex::skills::{SkillFile, TaskSpec};
@@ -315,6 +324,54 @@ fn apply(bytes: &mut Vec<u8>, op: &Op) {
     }
 }
 
+/// Stage 2's discovery budget, in s of robot time: a few passes of any world.
+const STAGE2_ROBOT_S: f64 = 10.0;
+
+/// Stage 2's wall-clock bound per case, in s, far above what a case takes (milliseconds).
+const STAGE2_WALL_S: f64 = 30.0;
+
+/// Stage 2 of an accepted world: `world check`'s summary, then discovery within
+/// [`STAGE2_ROBOT_S`]; `Err` if it ran past its budget.
+fn explore_within_budget(w: &contex::world::schema::WorldDef) -> Result<(), String> {
+    let truth = contex::world::truth::ground_truth(w);
+    let _ = contex::world::truth::summary(w, "fuzz", &truth);
+    let mut cfg = DiscoveryConfig::for_world(w);
+    cfg.max_robot_time_s = STAGE2_ROBOT_S;
+    let slack_s = 2.0 * cfg.csf.stop.max_pass_time_s;
+    let Ok(mut d) = Discoverer::new(cfg) else {
+        return Ok(()); // a configuration discovery refuses, with its reason
+    };
+    let t = std::time::Instant::now();
+    let (found, _) = d.run_keeping(&mut Sim::new(w, 1), &mut ());
+    let wall_s = t.elapsed().as_secs_f64();
+    let robot_s = found.stats.robot_time_s;
+    if robot_s > STAGE2_ROBOT_S + slack_s || wall_s > STAGE2_WALL_S {
+        return Err(format!(
+            "discovery ran past its budget of {STAGE2_ROBOT_S} s: {robot_s:.1} s of robot time, {wall_s:.1} s of wall time"
+        ));
+    }
+    Ok(())
+}
+
+/// Stage 2 of an accepted skill: one execution, within its longest roll-out and
+/// [`STAGE2_WALL_S`].
+fn run_skill_within_budget(skill: &SkillFile) -> Result<(), String> {
+    let t = std::time::Instant::now();
+    let Ok(out) = contex::skills::run_skill(skill, 1) else {
+        return Ok(()); // a clear error (a world that does not load, a diverged plant)
+    };
+    let wall_s = t.elapsed().as_secs_f64();
+    // One control period of slack for the last step.
+    let longest_s = skill.longest_rollout_s() + 0.01;
+    if out.duration_s > longest_s || wall_s > STAGE2_WALL_S {
+        return Err(format!(
+            "skill run past its budget of {longest_s} s: {:.3} s of robot time, {wall_s:.1} s of wall time",
+            out.duration_s
+        ));
+    }
+    Ok(())
+}
+
 /// What became of one input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Outcome {
@@ -357,6 +414,7 @@ fn check(kind: Kind, bytes: &[u8]) -> Result<Outcome, String> {
                         break;
                     }
                 }
+                explore_within_budget(&w)?;
                 Ok(Outcome::Accepted)
             }
         },
@@ -369,6 +427,7 @@ fn check(kind: Kind, bytes: &[u8]) -> Result<Outcome, String> {
             Ok(s) => {
                 SkillFile::from_ron_str(&s.to_ron(), "rewritten")
                     .map_err(|e| format!("rewritten skill refused: {e}"))?;
+                run_skill_within_budget(&s)?;
                 Ok(Outcome::Accepted)
             }
         },
@@ -410,6 +469,7 @@ fn check(kind: Kind, bytes: &[u8]) -> Result<Outcome, String> {
             Ok(w) => {
                 parse_world(&world_to_ron(&w), "rewritten")
                     .map_err(|e| format!("the world of a grid refused: {e}"))?;
+                explore_within_budget(&w)?;
                 Ok(Outcome::Accepted)
             }
         },
@@ -433,9 +493,18 @@ fn check(kind: Kind, bytes: &[u8]) -> Result<Outcome, String> {
     }
 }
 
-/// `check` under `catch_unwind`: a panic becomes a failure with its message.
+/// `check` under `catch_unwind`: a panic becomes a failure with its message, and so does a
+/// case that takes longer than [`STAGE2_WALL_S`] (a reader or a run past any budget).
 fn check_caught(kind: Kind, bytes: &[u8]) -> Result<Outcome, String> {
-    match catch_unwind(AssertUnwindSafe(|| check(kind, bytes))) {
+    let t = std::time::Instant::now();
+    let r = catch_unwind(AssertUnwindSafe(|| check(kind, bytes)));
+    let wall_s = t.elapsed().as_secs_f64();
+    if wall_s > STAGE2_WALL_S {
+        return Err(format!(
+            "the case took {wall_s:.1} s of wall time (expected at most {STAGE2_WALL_S} s)"
+        ));
+    }
+    match r {
         Ok(r) => r,
         Err(p) => Err(format!(
             "panic: {}",
@@ -453,6 +522,8 @@ struct Counts {
     cases: usize,
     accepted: usize,
     refused: usize,
+    /// The slowest case: its wall time in s and its input.
+    slowest: (f64, Vec<u8>),
 }
 
 fn fuzz(kind: Kind, cases: u32) -> Counts {
@@ -464,15 +535,25 @@ fn fuzz(kind: Kind, cases: u32) -> Counts {
     });
     let counts = std::cell::RefCell::new(Counts::default());
     let strategy = (0..seeds.len(), proptest::collection::vec(op(), 1..5));
+    let last = std::env::var_os("CONTEX_FUZZ_LAST");
     let result = runner.run(&strategy, |(s, ops)| {
         let mut bytes = seeds[s].clone();
         for o in &ops {
             apply(&mut bytes, o);
         }
-        match check_caught(kind, &bytes) {
+        if let Some(path) = &last {
+            std::fs::write(path, &bytes).expect("CONTEX_FUZZ_LAST is a writable file");
+        }
+        let t = std::time::Instant::now();
+        let checked = check_caught(kind, &bytes);
+        let wall_s = t.elapsed().as_secs_f64();
+        match checked {
             Ok(out) => {
                 let mut c = counts.borrow_mut();
                 c.cases += 1;
+                if wall_s > c.slowest.0 {
+                    c.slowest = (wall_s, bytes.clone());
+                }
                 match out {
                     Outcome::Accepted => c.accepted += 1,
                     Outcome::Refused => c.refused += 1,
@@ -526,12 +607,18 @@ fn long_fuzz_run_of_every_kind() {
         let t = std::time::Instant::now();
         let c = fuzz(kind, cases);
         eprintln!(
-            "{kind:?}: {} cases, {} accepted, {} refused, 0 panics, {:.1} s",
+            "{kind:?}: {} cases, {} accepted, {} refused, 0 panics, 0 past their budget, {:.1} s; slowest case {:.3} s",
             c.cases,
             c.accepted,
             c.refused,
-            t.elapsed().as_secs_f64()
+            t.elapsed().as_secs_f64(),
+            c.slowest.0
         );
+        // The slowest input, to look at (`CONTEX_FUZZ_SLOWEST=DIR`).
+        if let Some(dir) = std::env::var_os("CONTEX_FUZZ_SLOWEST") {
+            let path = std::path::Path::new(&dir).join(format!("{kind:?}-slowest"));
+            std::fs::write(&path, &c.slowest.1).expect("CONTEX_FUZZ_SLOWEST is a directory");
+        }
     }
 }
 
@@ -539,9 +626,7 @@ fn long_fuzz_run_of_every_kind() {
 #[test]
 fn fuzz_regressions_are_refused_without_a_panic() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        return;
-    };
+    let entries = std::fs::read_dir(&dir).expect("tests/data/fuzz holds the regressions");
     for entry in entries {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();

@@ -11,7 +11,8 @@
 //!
 //! **Defaults.** Robot time: [`TOURS_PER_RUN`] tours of the world
 //! ([`contex::world::truth::tour_bound_s`], every corridor once each way at the
-//! controller's speed) for discovery, the same for each learning episode, and for skill
+//! controller's speed) for discovery, the same for each learning episode in the world (none
+//! for learning on the graph's recorded transitions, where no robot moves), and for skill
 //! training the most its skill file allows (updates × (roll-outs + evaluations) × the
 //! longest roll-out). Wall-clock time: no bound, so that what a command does never depends
 //! on the machine unless asked.
@@ -35,7 +36,8 @@ pub const MAX_BUDGET_S: f64 = 3.15e7;
 pub struct BudgetArgs {
     /// Most robot time the command may take, in s; when it is spent the command stops,
     /// writes what it has as *.partial.* files and exits with code 4 [default: 20 tours of
-    /// the world per discovery and per learning episode; a skill file's own worst case]
+    /// the world per discovery and per learning episode in the world (none for learning on
+    /// the graph); a skill file's own worst case]
     #[arg(long, value_name = "SECONDS")]
     pub max_robot_time: Option<f64>,
     /// Most wall-clock time the command may take, in s, with the same ending [default: no
@@ -91,13 +93,13 @@ fn checked(flag: &str, v: Option<f64>) -> Result<Option<f64>> {
 }
 
 impl BudgetArgs {
-    /// The budget these flags set, with `default_robot_s` where `--max-robot-time` is not
-    /// given; the clock starts now.
+    /// The budget these flags set, with `default_robot_s` (`f64::INFINITY` for none) where
+    /// `--max-robot-time` is not given; the clock starts now.
     pub fn start(self, default_robot_s: f64) -> Result<Budget> {
         let robot = checked("--max-robot-time", self.max_robot_time)?;
         let wall_s = checked("--max-wall-time", self.max_wall_time)?;
         Ok(Budget {
-            robot_s: robot.unwrap_or(default_robot_s.min(MAX_BUDGET_S)),
+            robot_s: robot.unwrap_or(default_robot_s),
             wall_s,
             spent_robot_s: 0.0,
             started: Instant::now(),
@@ -120,7 +122,7 @@ impl Budget {
     pub fn limit(&self, cfg: &mut contex::graph::DiscoveryConfig) {
         // Discovery refuses a budget of 0; one that is spent already ends it at its first
         // check.
-        cfg.max_robot_time_s = self.robot_left_s().max(f64::MIN_POSITIVE);
+        cfg.max_robot_time_s = self.robot_left_s().clamp(f64::MIN_POSITIVE, f64::MAX);
         cfg.max_wall_time_s = self.wall_left_s().map(|w| w.max(f64::MIN_POSITIVE));
     }
 

@@ -18,7 +18,7 @@ use contex::world::schema::WorldDef;
 use contex::world::{resolve_world, world_to_ron, Sim};
 
 use super::budget::{tour_s, Budget, BudgetArgs, Clock, TOURS_PER_RUN};
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, write_kept};
 use super::progress::PassProgress;
 use super::record::RecordArgs;
 
@@ -90,7 +90,7 @@ pub fn keep_partial(
         discovery.nodes.is_empty(),
         discovery.to_task_graph(id, dmp, false),
     ) {
-        (false, Ok(g)) => write_atomic(path, g.to_ron().as_bytes())
+        (false, Ok(g)) => write_kept(path, g.to_ron().as_bytes())
             .map(|()| {
                 format!(
                     "; the graph found so far ({} nodes) is in {}",

@@ -32,7 +32,7 @@ use contex::world::{load_world, resolve_world, task_goals, world_to_ron, Plant, 
 
 use super::budget::{stopped, tour_s, BudgetArgs, LearningStopped, Metered, TOURS_PER_RUN};
 use super::follow::csf_config_for;
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, write_kept};
 use super::record::{LearnWatch, RecordArgs};
 
 /// Where an episode's transitions come from.
@@ -241,12 +241,12 @@ pub fn keep_stopped(
 ) -> String {
     let episodes: usize = runs.runs.iter().map(|r| r.episodes.len()).sum();
     let mut kept = Vec::new();
-    if write_atomic(runs_path, runs_csv(runs).as_bytes()).is_ok() {
+    if write_kept(runs_path, runs_csv(runs).as_bytes()).is_ok() {
         kept.push(runs_path.display().to_string());
     }
     if let Some(q) = q_path {
         let tables: Vec<QTable> = runs.runs.iter().map(|r| r.table.clone()).collect();
-        if write_atomic(q, q_table_csv(graph, &tables, task).as_bytes()).is_ok() {
+        if write_kept(q, q_table_csv(graph, &tables, task).as_bytes()).is_ok() {
             kept.push(q.display().to_string());
         }
     }
@@ -1483,10 +1483,10 @@ pub fn run(a: LearnArgs) -> Result<()> {
         tap.world(w);
     }
     tap.graph(&graph);
-    // Robot time by default only where learning moves the robot.
+    // A robot-time default only where learning moves the robot.
     let default_s = match (&world, a.mode == Mode::World || a.algo == Algo::FlatQ) {
         (Some(w), true) => learning_budget_s(w, a.runs, a.episodes),
-        _ => super::budget::MAX_BUDGET_S,
+        _ => f64::INFINITY,
     };
     let mut budget = a.budget.start(default_s)?;
     let mut watch = LearnWatch::new(tap.clone(), plan.runs, plan.episodes, "learn");

@@ -36,6 +36,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result
 }
 
+/// [`write_atomic`] for a file that keeps a cut run's results: its directory is made first
+/// (a command makes its output directory only once it writes into it).
+pub fn write_kept(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the directory {}", dir.display()))?;
+    }
+    write_atomic(path, bytes)
+}
+
 /// Print to stdout; a closed pipe ends the program quietly with success.
 pub fn print(text: &str) {
     let mut out = std::io::stdout().lock();

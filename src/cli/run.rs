@@ -23,7 +23,7 @@ use super::learn::{
     q_table_csv, successes_by_draw, summary_text, walk_line, Algo, JudgeArg, LearnOutcome,
     LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
 };
-use super::output::{json, print, write_atomic};
+use super::output::{json, print, write_atomic, write_kept};
 use super::progress::PassProgress;
 use super::record::{LearnWatch, RecordArgs};
 
@@ -143,15 +143,12 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut budget = a
         .budget
         .start(TOURS_PER_RUN * tour_s(&world) + learning_budget_s(&world, a.runs, a.episodes))?;
-    // What a cut run keeps goes into the output directory, or the working folder.
+    // What a cut run keeps goes into the output directory (made when something is kept), or
+    // the working folder.
     let keep_in = |name: &str| match &a.output {
         Some(dir) => dir.join(name),
         None => PathBuf::from(format!("{}.{name}", world.name)),
     };
-    if let Some(dir) = &a.output {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-    }
     // One recording over discovery, learning and the final execution.
     let mut sinks = a.record.open()?;
     sinks.world(&world);
@@ -214,7 +211,7 @@ pub fn run(a: RunArgs) -> Result<()> {
                 Some(&keep_in("q_table.partial.csv")),
             );
             let graph_path = keep_in("graph.ron");
-            if write_atomic(&graph_path, graph.to_ron().as_bytes()).is_ok() {
+            if write_kept(&graph_path, graph.to_ron().as_bytes()).is_ok() {
                 kept.push_str(&format!("; the graph is in {}", graph_path.display()));
             }
             let _ = tap.finish();
@@ -263,6 +260,8 @@ pub fn run(a: RunArgs) -> Result<()> {
     };
     let mut written = Vec::new();
     if let Some(dir) = &a.output {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         let reward = match a.reward {
             RewardArg::InverseSteps => "",
             RewardArg::Constant => ", constant reward",

@@ -315,3 +315,27 @@ fn a_learning_batch_beyond_its_caps_is_refused_by_the_library() {
         }
     }
 }
+
+/// The default robot-time budget (20 tours of the world) lets discovery of every built-in
+/// world finish; the gearbox comes closest (about 16 tours).
+#[test]
+fn the_default_budget_lets_every_built_in_world_be_explored() {
+    // In a folder of its own: a failed discovery leaves NAME.partial.ron where it runs.
+    let dir = scratch("bounded-defaults", "x");
+    let dir = dir.parent().unwrap();
+    for name in contex::world::builtin_names() {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_contex"))
+            .args(["explore", name, "--json"])
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        // Not code 4; other endings are discovery's own (the lever door never sees its goal
+        // without its leaf skill, exit 3).
+        assert_ne!(o.status.code(), Some(4), "{name}: {}", stderr(&o));
+        assert!(
+            !stderr(&o).contains("--max-robot-time"),
+            "{name}: {}",
+            stderr(&o)
+        );
+    }
+}

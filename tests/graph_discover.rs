@@ -233,6 +233,23 @@ fn stop_and_probe_against_the_tour() {
     }
 }
 
+/// A goal in the middle of a corridor becomes a target node there: the tour passes through
+/// the goal, and its node splits the corridor in two edges each way, as the ground truth's.
+#[test]
+fn the_tour_makes_a_goal_in_the_middle_of_a_corridor_a_target_node() {
+    let (mut world, _) = resolve_world("maze").unwrap();
+    world.goal = contex::world::schema::ConditionDef::Near {
+        point: vec![0.35, 0.15],
+        radius_m: 0.01,
+    };
+    let truth = ground_truth(&world);
+    assert_eq!((truth.nodes.len(), truth.edges.len()), (11, 20));
+    for seed in [0, 1] {
+        discover_and_compare_with(&world, tour_config(&world), seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    }
+}
+
 /// A wall-clock budget ends discovery with its own error and keeps what was found: the start
 /// node at least, for either strategy.
 #[test]

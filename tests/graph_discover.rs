@@ -160,6 +160,21 @@ fn the_tour_finds_the_built_in_maze_with_more_play() {
     }
 }
 
+/// With wall friction 0.3 a pass stalls at every corner instead of sliding round it, often in
+/// the mouth of the corridor it turned from; the stall's node probes every way at rest, the
+/// one it arrived along included, so the corridor that goes on is not taken for a wall.
+#[test]
+fn the_tour_finds_the_built_in_maze_with_sticky_walls() {
+    let (mut world, _) = resolve_world("maze").unwrap();
+    if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
+        slot.wall.friction = 0.3;
+    }
+    for seed in [1, 2] {
+        discover_and_compare_with(&world, tour_config(&world), seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    }
+}
+
 /// A square loop whose start and goal are corners: no two opposite walls at the start, so
 /// the tour measures the play in the first corridor, and the goal's node is centred on the
 /// walls its probes meet, so the corridor down from it opens.

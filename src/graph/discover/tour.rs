@@ -1231,7 +1231,9 @@ impl Run<'_> {
                 let last = samples.len().saturating_sub(1);
                 let arrived = arrival(last);
                 let back = arrived.map(|d| d.reversed());
-                self.probe_node(plant, to, &back.into_iter().collect::<Vec<_>>(), arrived)?;
+                // The way it arrived is probed at rest like the others: a robot held by
+                // friction stalls in the mouth of a corridor that goes on.
+                self.probe_node(plant, to, &back.into_iter().collect::<Vec<_>>(), None)?;
                 let Some(arrived) = arrived else {
                     return Ok(None);
                 };

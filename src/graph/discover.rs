@@ -1352,6 +1352,44 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// Record an exploring pass from `node` along `pair` that ended at `end_place` with
+    /// `samples` (started from `start_pose`): its samples go into the path index, the node
+    /// it reached is found or made. That node.
+    fn record_exploring_pass(
+        &mut self,
+        node: usize,
+        (direction, probe): (Direction, Probe),
+        reason: StopReason,
+        samples: &[PathSample],
+        end_place: usize,
+        start_pose: Pose,
+    ) -> usize {
+        let length: f64 = samples
+            .windows(2)
+            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
+            .sum();
+        let pass_index = self.d.passes.len();
+        let pass_id = pass_index as u32;
+        for s in samples {
+            self.index
+                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
+        }
+        let to = self.node_at(end_place, node, Some(pass_index), length);
+        let t0 = samples.first().map_or(0.0, |s| s.time_s);
+        self.d.passes.push(Pass {
+            from: node,
+            direction,
+            probe,
+            reason,
+            to,
+            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
+        });
+        self.pass_len.push(length);
+        self.pass_start.push(start_pose);
+        self.d.stats.exploring_passes += 1;
+        to
+    }
+
     /// The node for arriving at `place` from node `from`: its history is `from`'s place
     /// followed by `from`'s history, cut to κ.
     fn node_at(
@@ -2133,35 +2171,20 @@ impl<'a> Run<'a> {
             _ if short_step => self.step_end_place(&m.pose, m.goal_reached, start_place),
             _ => self.place_at(&m.pose, m.goal_reached),
         };
-        let pass_id = self.d.passes.len() as u32;
-        for s in &samples {
-            self.index
-                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
-        }
-        let length: f64 = samples
-            .windows(2)
-            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
-            .sum();
-        let pass_index = self.d.passes.len();
-        let t0 = samples.first().map_or(0.0, |s| s.time_s);
-        let to = self.node_at(end_place, node, Some(pass_index), length);
-        self.d.passes.push(Pass {
-            from: node,
-            direction,
-            probe,
+        let to = self.record_exploring_pass(
+            node,
+            (direction, probe),
             reason,
-            to,
-            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
-        });
-        self.pass_len.push(length);
-        self.pass_start.push(start);
+            &samples,
+            end_place,
+            start,
+        );
         if let Some(heading) = arrival_heading(&samples, tol) {
             self.reopen_reverse(to, &heading);
         }
         let at = plant.measurement().pose;
         self.here =
             (pose_distance(&at, &self.d.places[end_place].pose, lever) <= tol).then_some(to);
-        self.d.stats.exploring_passes += 1;
         Ok(PairStatus::Examined)
     }
 

@@ -591,44 +591,6 @@ impl Run<'_> {
         pose
     }
 
-    /// Record an exploring pass from `node` along `pair` that ended at `end_place` with
-    /// `samples` (started from `start_pose`): its samples go into the path index, the node
-    /// it reached is found or made. That node.
-    pub(super) fn record_exploring_pass(
-        &mut self,
-        node: usize,
-        (direction, probe): (Direction, Probe),
-        reason: StopReason,
-        samples: &[PathSample],
-        end_place: usize,
-        start_pose: Pose,
-    ) -> usize {
-        let length: f64 = samples
-            .windows(2)
-            .map(|w| (w[1].pose.position_m - w[0].pose.position_m).norm())
-            .sum();
-        let pass_index = self.d.passes.len();
-        let pass_id = pass_index as u32;
-        for s in samples {
-            self.index
-                .insert(&s.pose, s.frame.t, s.wrench.force_n, pass_id);
-        }
-        let to = self.node_at(end_place, node, Some(pass_index), length);
-        let t0 = samples.first().map_or(0.0, |s| s.time_s);
-        self.d.passes.push(Pass {
-            from: node,
-            direction,
-            probe,
-            reason,
-            to,
-            poses: samples.iter().map(|s| (s.time_s - t0, s.pose)).collect(),
-        });
-        self.pass_len.push(length);
-        self.pass_start.push(start_pose);
-        self.d.stats.exploring_passes += 1;
-        to
-    }
-
     /// The start of the tour and of probe-at-rest: passes that go on through the goal, the
     /// start node probed at rest and the play measured.
     pub(super) fn start_at_rest(&mut self, plant: &mut impl Plant) -> Result<(), DiscoveryError> {

@@ -206,10 +206,7 @@ fn a_square_loop_with_corner_start_and_goal_is_discovered_exactly() {
 #[test]
 #[ignore = "a measurement: stop-and-probe with 10 mm steps takes minutes of wall time"]
 fn stop_and_probe_against_the_tour() {
-    let step = std::env::var("STEP")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.01);
+    let step = env_f64("STEP").unwrap_or(0.01);
     let maze = |cols, rows| {
         generate_maze(&MazeSpec {
             cols,
@@ -288,12 +285,17 @@ fn a_spent_wall_time_budget_ends_discovery_and_keeps_the_start() {
     }
 }
 
+/// The number in environment variable `key`, if set and a number (for the measurements).
+fn env_f64(key: &str) -> Option<f64> {
+    std::env::var(key).ok().and_then(|s| s.parse().ok())
+}
+
 /// The world named by `WORLD` (a built-in name or a file; `default` if unset), with a slot's
 /// `CLEARANCE` and wall `FRICTION` replaced where given: for the measurements and diagnoses.
 fn world_from_env(default: &str) -> WorldDef {
     let name = std::env::var("WORLD").unwrap_or(default.into());
     let (mut world, _) = resolve_world(&name).unwrap();
-    let env = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
+    let env = env_f64;
     if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
         if let Some(c) = env("CLEARANCE") {
             slot.clearance_m = c;
@@ -311,7 +313,7 @@ fn world_from_env(default: &str) -> WorldDef {
 #[ignore = "a measurement"]
 fn tour_measure_maze() {
     let world = world_from_env("maze");
-    let env = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
+    let env = env_f64;
     let seeds = env("SEEDS").unwrap_or(5.0) as u64;
     for seed in 0..seeds {
         match discover_and_compare_with(&world, tour_config(&world), seed) {
@@ -580,12 +582,7 @@ fn random_maze_sweep() {
 #[test]
 #[ignore = "a measurement, not a check: prints the success rate"]
 fn loops_size_sweep() {
-    let env = |k: &str, d: f64| {
-        std::env::var(k)
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(d)
-    };
+    let env = |k: &str, d: f64| env_f64(k).unwrap_or(d);
     let (seed0, n, loops) = (
         env("SEED0", 0.0) as u64,
         env("N", 49.0) as usize,
@@ -746,7 +743,7 @@ fn diagnose_sweep_case() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
-    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
+    let env = env_f64;
     let (cols, rows, loops) = (
         env("COLS").map_or(2 + k % 3, |v| v as usize),
         env("ROWS").map_or(2 + (k / 3) % 3, |v| v as usize),
@@ -1195,20 +1192,13 @@ fn bayonet_push_turn_pull_and_the_dead_end_are_found() {
 #[test]
 #[ignore = "a measurement: prints the tour's success rate on generated mazes"]
 fn tour_sweep() {
-    let env = |k: &str, d: f64| {
-        std::env::var(k)
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(d)
-    };
+    let env = |k: &str, d: f64| env_f64(k).unwrap_or(d);
     let (n, seed0, loops) = (
         env("N", 49.0) as usize,
         env("SEED0", 0.0) as u64,
         env("LOOPS", 0.0),
     );
-    let clearance = std::env::var("CLEARANCE")
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok());
+    let clearance = env_f64("CLEARANCE");
     let (mut ok, mut per_m) = (0, Vec::new());
     for k in 0..n {
         let (cols, rows, seed, mut world) = sweep_case(k, seed0, loops);

@@ -1081,6 +1081,177 @@ impl PathIndex {
     }
 }
 
+/// What [`Run::cut_edges`] keeps between cuts.
+#[derive(Default)]
+struct CutCache {
+    /// The radius the visits were found with; another clears the cache.
+    radius_m: f64,
+    /// Every position at which a place appeared, or which a place left or moved to, in order.
+    changes: Vec<Vec3>,
+    /// Per pass, where it enters places.
+    passes: Vec<PassVisits>,
+    /// Per edge of the last cut, (pass, first sample, last sample).
+    spans: Vec<(usize, usize, usize)>,
+}
+
+/// Where one pass enters places, as found against the places of [`PassVisits::changes_seen`].
+struct PassVisits {
+    /// (sample index, place) at the pass's nearest approach to each place it enters, in order
+    /// (consecutive repeats included).
+    entered: Vec<(usize, usize)>,
+    /// The corners of the box around the pass's positions.
+    lo: Vec3,
+    hi: Vec3,
+    /// How many [`CutCache::changes`] the visits account for.
+    changes_seen: usize,
+}
+
+impl PassVisits {
+    fn find(
+        pass: &Pass,
+        places: &[Place],
+        grid: &PlaceGrid,
+        radius_m: f64,
+        lever_m: f64,
+    ) -> PassVisits {
+        let mut entered = Vec::new();
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        let mut current: Option<usize> = None;
+        let mut best: Option<(usize, usize, f64)> = None;
+        for (si, (_, pose)) in pass.poses.iter().enumerate() {
+            lo = lo.inf(&pose.position_m);
+            hi = hi.sup(&pose.position_m);
+            match (grid.nearest(places, pose, radius_m, lever_m), current) {
+                (Some((p, d)), Some(c)) if p == c => {
+                    if let Some(b) = &mut best {
+                        if d < b.2 {
+                            *b = (si, p, d);
+                        }
+                    }
+                }
+                (near, _) => {
+                    if let Some((i, q, _)) = best.take() {
+                        entered.push((i, q));
+                    }
+                    current = near.map(|(p, _)| p);
+                    best = near.map(|(p, d)| (si, p, d));
+                }
+            }
+        }
+        if let Some((i, q, _)) = best {
+            entered.push((i, q));
+        }
+        PassVisits {
+            entered,
+            lo,
+            hi,
+            changes_seen: 0,
+        }
+    }
+
+    /// Whether the visits still hold: no change since they were found lies within
+    /// `radius_m` of the pass's box.
+    fn holds(&self, changes: &[Vec3], radius_m: f64) -> bool {
+        let r = Vec3::repeat(radius_m);
+        let (lo, hi) = (self.lo - r, self.hi + r);
+        changes[self.changes_seen.min(changes.len())..]
+            .iter()
+            .all(|c| (0..3).any(|k| c[k] < lo[k] || c[k] > hi[k]))
+    }
+}
+
+/// The edge from `from` to `to` cut from samples `a..=b` of pass `pi`.
+fn edge_between(
+    pass: &Pass,
+    pi: usize,
+    a: usize,
+    b: usize,
+    from: usize,
+    to: usize,
+) -> DiscoveredEdge {
+    let path: Vec<(f64, Pose)> = pass.poses[a..=b]
+        .iter()
+        .map(|(t, p)| (t - pass.poses[a].0, *p))
+        .collect();
+    let length_m = path
+        .windows(2)
+        .map(|w| (w[1].1.position_m - w[0].1.position_m).norm())
+        .sum();
+    let duration_s = path.last().map_or(0.0, |p| p.0);
+    DiscoveredEdge {
+        from,
+        to,
+        direction: pass.direction,
+        probe: pass.probe,
+        pass: pi,
+        path,
+        length_m,
+        duration_s,
+    }
+}
+
+/// The places binned in cubic cells of one query radius, so that the places within that
+/// radius of a pose are found in the 27 cells around it instead of among all places.
+struct PlaceGrid {
+    cell_m: f64,
+    cells: HashMap<[i64; 3], Vec<usize>>,
+}
+
+impl PlaceGrid {
+    fn new(places: &[Place], cell_m: f64) -> PlaceGrid {
+        let mut grid = PlaceGrid {
+            cell_m,
+            cells: HashMap::new(),
+        };
+        for (i, p) in places.iter().enumerate() {
+            let k = grid.key(&p.pose.position_m);
+            grid.cells.entry(k).or_default().push(i);
+        }
+        grid
+    }
+
+    fn key(&self, p: &Vec3) -> [i64; 3] {
+        [
+            (p.x / self.cell_m).floor() as i64,
+            (p.y / self.cell_m).floor() as i64,
+            (p.z / self.cell_m).floor() as i64,
+        ]
+    }
+
+    /// The place nearest to `pose` by [`pose_distance`] and its distance, if one is closer
+    /// than `radius_m` (at most the cell size); of equally near places the first.
+    fn nearest(
+        &self,
+        places: &[Place],
+        pose: &Pose,
+        radius_m: f64,
+        lever_m: f64,
+    ) -> Option<(usize, f64)> {
+        debug_assert!(radius_m <= self.cell_m);
+        let k = self.key(&pose.position_m);
+        let mut best: Option<(usize, f64)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let c = [k[0] + dx, k[1] + dy, k[2] + dz];
+                    for &i in self.cells.get(&c).into_iter().flatten() {
+                        let p = &places[i].pose;
+                        if (pose.position_m - p.position_m).norm_squared() >= radius_m * radius_m {
+                            continue;
+                        }
+                        let d = pose_distance(pose, p, lever_m);
+                        if d < radius_m && best.is_none_or(|(j, b)| (d, i) < (b, j)) {
+                            best = Some((i, d));
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
 /// Runs Algorithm 1 on a plant.
 pub struct Discoverer {
     cfg: DiscoveryConfig,
@@ -1218,6 +1389,8 @@ struct Run<'a> {
     tour: tour::TourState,
     /// When discovery started, for [`DiscoveryConfig::max_wall_time_s`].
     started: Instant,
+    /// The work of earlier cuts ([`Run::cut_edges`]).
+    cuts: CutCache,
 }
 
 /// The cheapest way to every node: robot travel in m, and how to get there.
@@ -1302,6 +1475,7 @@ impl<'a> Run<'a> {
             path_tol_m: cfg.path_tolerance_m,
             tour: tour::TourState::default(),
             started: Instant::now(),
+            cuts: CutCache::default(),
         })
     }
 
@@ -1327,12 +1501,25 @@ impl<'a> Run<'a> {
             self.d.places[i].goal |= goal;
             return i;
         }
+        self.new_place(pose, goal)
+    }
+
+    /// Add a place at `pose`.
+    fn new_place(&mut self, pose: &Pose, goal: bool) -> usize {
         self.d.places.push(Place {
             pose: *pose,
             goal,
             centred: [false; 3],
         });
+        self.cuts.changes.push(pose.position_m);
         self.d.places.len() - 1
+    }
+
+    /// Move place `i` to `pose`.
+    fn move_place(&mut self, i: usize, pose: Pose) {
+        self.cuts.changes.push(self.d.places[i].pose.position_m);
+        self.cuts.changes.push(pose.position_m);
+        self.d.places[i].pose = pose;
     }
 
     /// The place where a short stop-and-probe step stalled (see `short_step` in
@@ -1341,14 +1528,7 @@ impl<'a> Run<'a> {
     fn step_end_place(&mut self, pose: &Pose, goal: bool, from: usize) -> usize {
         match self.find_place(pose) {
             Some(i) if i != from => self.place_at(pose, goal),
-            _ => {
-                self.d.places.push(Place {
-                    pose: *pose,
-                    goal,
-                    centred: [false; 3],
-                });
-                self.d.places.len() - 1
-            }
+            _ => self.new_place(pose, goal),
         }
     }
 
@@ -2260,12 +2440,18 @@ impl<'a> Run<'a> {
                 .flatten()
                 .map(|(q, t, f, _)| (q.position_m, *t, *f));
             let (centre, centred) = centred_position(&p, samples, r, min_force_n);
-            self.d.places[i].pose.position_m = centre;
+            let mut pose = self.d.places[i].pose;
+            pose.position_m = centre;
+            self.move_place(i, pose);
             self.d.places[i].centred = centred;
         }
     }
 
     /// Cut every pass at the places it passes into node-to-node edges.
+    ///
+    /// The tour cuts before every iteration, so the work of earlier cuts is kept in
+    /// [`CutCache`]: a pass's visits are found again only where a place was added or moved
+    /// within reach of it, and an edge's path is copied again only when its span changed.
     fn cut_edges(&mut self) {
         let tol = self.node_tol_m;
         // A pass goes through a place where it comes within half the node tolerance of it, or
@@ -2274,54 +2460,44 @@ impl<'a> Run<'a> {
         // places 4 mm apart; in mazes half the node tolerance is the larger).
         let radius = (0.5 * tol).max(self.path_tol_m);
         let lever = self.lever_m;
+        if self.cuts.radius_m != radius {
+            self.cuts = CutCache {
+                radius_m: radius,
+                ..CutCache::default()
+            };
+        }
+        let mut old: HashMap<(usize, usize, usize), DiscoveredEdge> = self
+            .cuts
+            .spans
+            .drain(..)
+            .zip(std::mem::take(&mut self.d.edges))
+            .collect();
         let mut edges: Vec<DiscoveredEdge> = Vec::new();
+        let mut cut: std::collections::HashSet<(usize, usize)> = Default::default();
+        let mut grid: Option<PlaceGrid> = None;
         let passes = std::mem::take(&mut self.d.passes);
+        let changes = self.cuts.changes.len();
         for (pi, pass) in passes.iter().enumerate() {
-            // The sequence of (sample index, place) where the pass is nearest to each place it
-            // enters.
-            let mut visits: Vec<(usize, usize)> = vec![(0, self.d.nodes[pass.from].place)];
-            let mut current: Option<usize> = Some(self.d.nodes[pass.from].place);
-            let mut best: Option<(usize, usize, f64)> = None;
-            for (si, (_, pose)) in pass.poses.iter().enumerate() {
-                let near = self
-                    .d
-                    .places
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, p)| {
-                        (pose.position_m - p.pose.position_m).norm_squared() < radius * radius
-                    })
-                    .map(|(i, p)| (i, pose_distance(pose, &p.pose, lever)))
-                    .filter(|(_, d)| *d < radius)
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                match (near, current) {
-                    (Some((p, d)), Some(c)) if p == c => {
-                        if let Some(b) = &mut best {
-                            if d < b.2 {
-                                *b = (si, p, d);
-                            }
-                        }
-                    }
-                    (Some((p, d)), _) => {
-                        if let Some((i, q, _)) = best.take() {
-                            if visits.last().map(|v| v.1) != Some(q) {
-                                visits.push((i, q));
-                            }
-                        }
-                        current = Some(p);
-                        best = Some((si, p, d));
-                    }
-                    (None, _) => {
-                        if let Some((i, q, _)) = best.take() {
-                            if visits.last().map(|v| v.1) != Some(q) {
-                                visits.push((i, q));
-                            }
-                        }
-                        current = None;
-                    }
+            let fresh = self
+                .cuts
+                .passes
+                .get(pi)
+                .is_some_and(|v| v.holds(&self.cuts.changes, radius));
+            if !fresh {
+                let grid = grid.get_or_insert_with(|| PlaceGrid::new(&self.d.places, radius));
+                let visits = PassVisits::find(pass, &self.d.places, grid, radius, lever);
+                if pi < self.cuts.passes.len() {
+                    self.cuts.passes[pi] = visits;
+                } else {
+                    self.cuts.passes.push(visits);
                 }
             }
-            if let Some((i, q, _)) = best.take() {
+            let cached = &mut self.cuts.passes[pi];
+            cached.changes_seen = changes;
+            // The sequence of (sample index, place) where the pass is nearest to each place it
+            // enters, from its start node's place to its end node's.
+            let mut visits: Vec<(usize, usize)> = vec![(0, self.d.nodes[pass.from].place)];
+            for &(i, q) in &cached.entered {
                 if visits.last().map(|v| v.1) != Some(q) {
                     visits.push((i, q));
                 }
@@ -2339,28 +2515,17 @@ impl<'a> Run<'a> {
                 } else {
                     self.find_node(place, from_node)
                 };
-                let path: Vec<(f64, Pose)> = pass.poses[a..=b]
-                    .iter()
-                    .map(|(t, p)| (t - pass.poses[a].0, *p))
-                    .collect();
-                let length_m = path
-                    .windows(2)
-                    .map(|w| (w[1].1.position_m - w[0].1.position_m).norm())
-                    .sum();
-                let duration_s = path.last().map_or(0.0, |p| p.0);
-                if from_node != to_node
-                    && !edges.iter().any(|e| e.from == from_node && e.to == to_node)
-                {
-                    edges.push(DiscoveredEdge {
-                        from: from_node,
-                        to: to_node,
-                        direction: pass.direction,
-                        probe: pass.probe,
-                        pass: pi,
-                        path,
-                        length_m,
-                        duration_s,
-                    });
+                if from_node != to_node && cut.insert((from_node, to_node)) {
+                    let edge = match old.remove(&(pi, a, b)) {
+                        Some(e) => DiscoveredEdge {
+                            from: from_node,
+                            to: to_node,
+                            ..e
+                        },
+                        None => edge_between(pass, pi, a, b, from_node, to_node),
+                    };
+                    edges.push(edge);
+                    self.cuts.spans.push((pi, a, b));
                 }
                 from_node = to_node;
             }

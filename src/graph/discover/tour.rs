@@ -587,7 +587,7 @@ impl Run<'_> {
                 pose.position_m += u * (centre - now);
             }
         }
-        self.d.places[place].pose = pose;
+        self.move_place(place, pose);
         pose
     }
 

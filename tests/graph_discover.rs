@@ -1230,3 +1230,23 @@ fn tour_sweep() {
     let mean = per_m.iter().sum::<f64>() / per_m.len().max(1) as f64;
     println!("{ok}/{n} exact; mean robot time {mean:.1} s per metre of corridor");
 }
+
+/// A perfect maze is one hand-on-wall tour: the tour's first iteration goes down every
+/// corridor and back. A junction that the way out passed on the side away from the probe is
+/// found on the way back; the ways the earlier pass left it along are examined already, so no
+/// further iteration goes back there to try them.
+#[test]
+fn a_perfect_maze_is_discovered_in_one_iteration_of_the_tour() {
+    for (size, seed) in [(10, 1), (12, 2), (15, 3)] {
+        let world = generate_maze(&MazeSpec {
+            cols: size,
+            rows: size,
+            seed,
+            ..MazeSpec::default()
+        })
+        .unwrap();
+        let d = discover_and_compare_with(&world, tour_config(&world), seed)
+            .unwrap_or_else(|e| panic!("{size}x{size} seed {seed}: {e}"));
+        assert_eq!(d.stats.iterations, 1, "{size}x{size} seed {seed}");
+    }
+}

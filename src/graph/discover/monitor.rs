@@ -283,6 +283,19 @@ pub(super) fn stall_centre(
     c
 }
 
+/// `p` moved across the centre line `line` (a point, a unit direction) onto it, if it lies
+/// within `max_m` of it; else `p` unchanged (it is in another corridor).
+pub(super) fn onto_line(p: &Vec3, line: &(Vec3, Vec3), max_m: f64) -> Vec3 {
+    let (q, u) = line;
+    let v = p - q;
+    let across = v - u * v.dot(u);
+    if across.norm() <= max_m {
+        p - across
+    } else {
+        *p
+    }
+}
+
 /// The search direction among `directions` (translations) nearest to the displacement `v`;
 /// `None` if `v` is zero or none is a translation.
 pub(super) fn leave_direction(v: &Vec3, directions: &[Direction]) -> Option<Direction> {
@@ -391,6 +404,17 @@ mod tests {
         );
         assert_eq!(free.0, Vec3::zeros());
         assert_eq!(crossing(&a, &free), None);
+    }
+
+    /// A point is moved across a centre line onto it, keeping its place along the line, up to
+    /// the given distance; farther off it is left where it is.
+    #[test]
+    fn onto_line_moves_across_the_line_only_within_reach() {
+        let line = (Vec3::new(1.75, 0.0, 0.0), Vec3::y());
+        let p = Vec3::new(1.7424, 3.3472, 0.0);
+        let on = onto_line(&p, &line, 0.008);
+        assert!((on - Vec3::new(1.75, 3.3472, 0.0)).norm() < 1e-12, "{on:?}");
+        assert_eq!(onto_line(&p, &line, 0.005), p);
     }
 
     /// A stall in the +x, +y corner of a dead end (the walls push −x and −y) is half a play

@@ -25,8 +25,8 @@
 //! where it stands.
 
 use super::monitor::{
-    centre_line, crossing, hand_order, leave_direction, stall_centre, ArcPath, CornerRule,
-    GoalRule, PathEvent, PathRule,
+    centre_line, crossing, hand_order, leave_direction, onto_line, stall_centre, ArcPath,
+    CornerRule, GoalRule, PathEvent, PathRule,
 };
 use super::*;
 use crate::control::Phase;
@@ -44,6 +44,8 @@ pub(super) struct TourState {
     pub csf: Option<CsfConfig>,
     /// Number of passes when the edges were last cut for navigation.
     pub cut_at_passes: Option<usize>,
+    /// Edges (tail, head) whose tail's way out was marked examined.
+    pub credited: std::collections::HashSet<(usize, usize)>,
     /// Where the last segment stopped past a new node, inside the corridor it goes on
     /// along: the next segment starts there if it cannot start from the node's place.
     pub resume: Option<Pose>,
@@ -619,11 +621,43 @@ impl Run<'_> {
     }
 
     /// Cut the passes into edges for navigation, if passes were added since the last cut.
+    ///
+    /// Every edge cut marks its tail's (direction it leaves along, probe) examined: that
+    /// probe has travelled it in that direction (Simonič 2024, Algorithm 1's loop). A node
+    /// found where an earlier pass went through, as a junction is seen on the tour's way back,
+    /// is so credited with the way that pass left it.
     fn cut_for_navigation(&mut self) {
-        if self.tour.cut_at_passes != Some(self.d.passes.len()) {
-            self.cut_edges();
-            self.tour.cut_at_passes = Some(self.d.passes.len());
+        if self.tour.cut_at_passes == Some(self.d.passes.len()) {
+            return;
         }
+        self.cut_edges();
+        self.tour.cut_at_passes = Some(self.d.passes.len());
+        for i in 0..self.d.edges.len() {
+            let e = &self.d.edges[i];
+            if !self.tour.credited.insert((e.from, e.to)) {
+                continue;
+            }
+            let (from, probe) = (e.from, e.probe);
+            if let Some(d) = self.edge_leave_direction(i) {
+                self.mark_examined(from, d, probe);
+            }
+        }
+    }
+
+    /// The search direction nearest to the way edge `i` leaves its tail: its chord from the
+    /// tail's place to the first point of its path half a node tolerance away (or its head).
+    fn edge_leave_direction(&self, i: usize) -> Option<Direction> {
+        let e = &self.d.edges[i];
+        let tail = self.d.places[self.d.nodes[e.from].place].pose;
+        let head = self.d.places[self.d.nodes[e.to].place].pose;
+        let reach = 0.5 * self.node_tol_m;
+        let chord = e
+            .path
+            .iter()
+            .map(|(_, p)| p.position_m - tail.position_m)
+            .find(|v| v.norm() >= reach)
+            .unwrap_or(head.position_m - tail.position_m);
+        leave_direction(&chord, &self.tour_directions())
     }
 
     /// Shortest distances along the usable edges from `source`, and the edge that reaches
@@ -789,15 +823,7 @@ impl Run<'_> {
         let head = self.d.places[self.d.nodes[to].place].pose;
         let tol = self.node_tol_m;
         let lever = self.lever_m;
-        let reach = 0.5 * tol;
-        let e = &self.d.edges[i];
-        let chord = e
-            .path
-            .iter()
-            .map(|(_, p)| p.position_m - tail.position_m)
-            .find(|v| v.norm() >= reach)
-            .unwrap_or(head.position_m - tail.position_m);
-        let Some(direction) = leave_direction(&chord, &self.tour_directions()) else {
+        let Some(direction) = self.edge_leave_direction(i) else {
             return Ok(false);
         };
         self.settle(plant, &tail)?;
@@ -1118,6 +1144,20 @@ impl Run<'_> {
                         .collect();
                     at.position_m =
                         stall_centre(&at.position_m, &f, &axes, 0.5 * self.play_m(), wall_n);
+                    // Across the corridor it arrived along, on that corridor's centre line:
+                    // a stall in a junction, pressed against a corner post, is off it by
+                    // more than the walls show.
+                    if seg.arc.len() > 1 {
+                        let s_end = seg.arc.length_m();
+                        let a = seg.arc.sample[seg.arc.at(s_end - 2.0 * corner_chord)];
+                        let b = seg.arc.sample[seg.arc.at(s_end - corner_chord)];
+                        if let (((p0, u), true), true) = (
+                            seg.settled_line(a, b.max(a + 1), half_play, wall_n),
+                            b < samples.len(),
+                        ) {
+                            at.position_m = onto_line(&at.position_m, &(p0, u), self.play_m());
+                        }
+                    }
                 }
                 let place = match self.find_place(&at) {
                     Some(p) => p,

@@ -38,5 +38,5 @@ pub use maze::{
 };
 pub use plant::{Measurement, Plant, PlantError};
 pub use sim::{Sim, TrueState};
-pub use slot::{SlotContact, SlotGeometry, SlotVec, MAX_SLOT_DIMS};
+pub use slot::{ContactCache, SlotContact, SlotGeometry, SlotVec, MAX_SLOT_DIMS};
 pub use task::{task_goals, GoalRegion, TaskGoalError};

@@ -40,7 +40,7 @@ use crate::world::noise::NoiseRng;
 use crate::world::schema::{
     GraspDef, HoldDef, MechanismDef, NoiseDef, RobotDef, SlotSpringDef, WallDef, WorldDef,
 };
-use crate::world::slot::{SlotGeometry, SlotVec, MAX_SLOT_DIMS};
+use crate::world::slot::{ContactCache, SlotGeometry, SlotVec, MAX_SLOT_DIMS};
 use crate::world::{Measurement, Plant, PlantError};
 
 /// How far past a gate's value (rad or m) a closed joint block still acts: a gate that closes
@@ -101,12 +101,13 @@ impl Body {
     }
 
     fn is_finite(&self) -> bool {
-        self.p
-            .iter()
-            .chain(self.v.iter())
-            .chain(self.w.iter())
-            .all(|x| x.is_finite())
-            && self.q.coords.iter().all(|x| x.is_finite())
+        // One array, which the compiler unrolls, instead of a chain of iterators.
+        let (p, v, w, q) = (&self.p, &self.v, &self.w, &self.q.coords);
+        [
+            p.x, p.y, p.z, v.x, v.y, v.z, w.x, w.y, w.z, q.x, q.y, q.z, q.w,
+        ]
+        .iter()
+        .fold(true, |all, x| all & x.is_finite())
     }
 }
 
@@ -125,8 +126,9 @@ struct SlotHeld {
     /// Slot point and velocity after the last substep.
     s: SlotVec,
     penetration_m: f64,
-    /// The tube the last contact query found nearest (a hint for the next one).
-    last_tube: u32,
+    /// What the last contact query found (the nearest tube and how clear it was of the
+    /// others), so that the next one usually looks at that tube alone.
+    contact_cache: ContactCache,
 }
 
 /// The grip of a joint chain.
@@ -183,6 +185,9 @@ pub struct Sim {
     rng: NoiseRng,
     time_s: f64,
     last: Measurement,
+    /// The grasp wrench of the current state: each substep starts from it and the measurement
+    /// reads it, so it is computed once per substep.
+    grasp_now: Wrench,
     max_penetration_seen_m: f64,
 }
 
@@ -212,7 +217,7 @@ impl Sim {
                     slot_of,
                     s: [0.0; MAX_SLOT_DIMS],
                     penetration_m: 0.0,
-                    last_tube: 0,
+                    contact_cache: ContactCache::default(),
                 };
                 held.s = held.slot_point();
                 (Held::Slot(Box::new(held)), start_def)
@@ -261,6 +266,7 @@ impl Sim {
             rng: NoiseRng::seed_from_u64(seed),
             time_s: 0.0,
             last: Measurement::default(),
+            grasp_now: Wrench::ZERO,
             max_penetration_seen_m: 0.0,
         };
         sim.begin_episode();
@@ -336,6 +342,7 @@ impl Sim {
             self.robot_def.inertia_kg_m2,
         );
         self.time_s = 0.0;
+        self.grasp_now = self.grasp_wrench();
         for g in &mut self.gates {
             g.open_when.reset(&mut self.rng);
         }
@@ -379,7 +386,7 @@ impl Sim {
 
     fn substep(&mut self, command: &Wrench) {
         let h = self.h;
-        let w = self.grasp_wrench();
+        let w = self.grasp_now;
         let r = &mut self.robot;
         let d = &self.robot_def;
         r.v += (command.force_n - w.force_n - r.v * d.damping_n_s_per_m) * (h / r.mass);
@@ -390,6 +397,7 @@ impl Sim {
             Held::Slot(s) => s.substep(&w, &self.gates, h),
             Held::Chain(c) => c.substep(&w, &self.gates, h),
         }
+        self.grasp_now = self.grasp_wrench();
     }
 
     fn measure(&mut self, grasp_on_held: Wrench, goal_reached: bool) -> Measurement {
@@ -482,8 +490,7 @@ impl Plant for Sim {
         self.time_s += self.control_period_s;
         self.check()?;
         let goal = self.update_conditions();
-        let w = self.grasp_wrench();
-        self.last = self.measure(w, goal);
+        self.last = self.measure(self.grasp_now, goal);
         Ok(self.last)
     }
 
@@ -582,7 +589,7 @@ impl SlotHeld {
             }
         }
         // Wall contact: penalty along the outward normal, damped, never pulling.
-        let contact = self.geom.contact_near(&s, &mut self.last_tube);
+        let contact = self.geom.contact_cached(&s, &mut self.contact_cache);
         self.penetration_m = contact.penetration_m;
         let mut normal_force = 0.0;
         let n = contact.normal;

@@ -51,6 +51,35 @@ impl SlotContact {
     };
 }
 
+/// What [`SlotGeometry::contact_cached`] remembers between queries: the nearest tube of the
+/// last scan, the index cell it scanned, where, and by how much the runner-up was farther.
+/// It changes how much work a query does, never its result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactCache {
+    tube: u32,
+    cell: u32,
+    at: SlotVec,
+    gap_m: f64,
+}
+
+impl ContactCache {
+    /// Rounding slack on the margin in m (far above the error of a distance, far below any
+    /// clearance).
+    const SLACK_M: f64 = 1e-9;
+}
+
+impl Default for ContactCache {
+    /// No scan yet: the first query scans.
+    fn default() -> Self {
+        ContactCache {
+            tube: 0,
+            cell: GridIndex::NO_CELL,
+            at: [0.0; MAX_SLOT_DIMS],
+            gap_m: 0.0,
+        }
+    }
+}
+
 /// The compiled slot: tubes in slot space and a spatial index over them.
 #[derive(Clone, Debug)]
 pub struct SlotGeometry {
@@ -197,27 +226,80 @@ impl SlotGeometry {
     /// nearest. A point inside that tube is free without looking at any other, which is the
     /// common case along a path; the hint is updated to the nearest tube found.
     pub fn contact_near(&self, s: &SlotVec, last: &mut u32) -> SlotContact {
-        if let Some(t) = self.tubes.get(*last as usize) {
-            if self.tube_distance(t, s).0 <= 0.0 {
+        let mut cache = ContactCache {
+            tube: *last,
+            ..ContactCache::default()
+        };
+        let c = self.contact_cached(s, &mut cache);
+        *last = cache.tube;
+        c
+    }
+
+    /// [`contact`](Self::contact) for a point that moves a little between queries, with the
+    /// same result bit for bit. A scan of the candidate tubes remembers the nearest, the
+    /// margin by which the runner-up is farther, and where it was made. Signed distances to
+    /// tubes are 1-Lipschitz, so while a point stays in the same index cell (the same
+    /// candidates) and has moved less than half that margin from where the scan was made, the
+    /// nearest tube is still the same one, unique, and only its distance is computed. A peg
+    /// pressed against a wall, which every substep of wall-following is, costs one tube
+    /// instead of all candidates.
+    pub fn contact_cached(&self, s: &SlotVec, cache: &mut ContactCache) -> SlotContact {
+        let nearest = self
+            .tubes
+            .get(cache.tube as usize)
+            .map(|t| self.tube_distance(t, s));
+        if let Some((d, _)) = nearest {
+            if d <= 0.0 {
                 return SlotContact::FREE;
             }
         }
+        let cell = self.index.cell(s);
+        if let Some((d, n)) = nearest {
+            let moved = (s[0] - cache.at[0]).abs()
+                + (s[1] - cache.at[1]).abs()
+                + (s[2] - cache.at[2]).abs();
+            // `moved` (an L1 length) bounds the Euclidean one; the slack covers rounding.
+            if cell == cache.cell && 2.0 * moved + ContactCache::SLACK_M < cache.gap_m {
+                return if d.is_finite() {
+                    SlotContact {
+                        penetration_m: d,
+                        normal: n,
+                    }
+                } else {
+                    SlotContact::FREE
+                };
+            }
+        }
         let mut best = f64::INFINITY;
+        let mut second = f64::INFINITY;
         let mut best_n = [0.0; MAX_SLOT_DIMS];
-        let mut best_i = *last;
+        let mut best_i = cache.tube;
         let mut visit = |ti: u32| {
             let (d, n) = self.tube_distance(&self.tubes[ti as usize], s);
             if d < best {
+                second = best;
                 best = d;
                 best_n = n;
                 best_i = ti;
+            } else if d < second {
+                second = d;
             }
         };
-        match self.index.candidates(s) {
+        match self.index.candidates_in(cell) {
             Some(list) => list.iter().copied().for_each(&mut visit),
             None => (0..self.tubes.len() as u32).for_each(&mut visit),
         }
-        *last = best_i;
+        *cache = ContactCache {
+            tube: best_i,
+            cell,
+            at: *s,
+            // NaN (a non-finite point) compares false and leaves no margin.
+            gap_m: if second - best > 0.0 {
+                second - best
+            } else {
+                0.0
+            },
+        };
         if best <= 0.0 || !best.is_finite() {
             SlotContact::FREE
         } else {
@@ -318,24 +400,37 @@ impl GridIndex {
         }
     }
 
-    /// The tubes near `s`, or `None` when the whole list must be scanned (index disabled,
-    /// or `s` outside the indexed area or in an empty cell).
-    fn candidates(&self, s: &SlotVec) -> Option<&[u32]> {
+    /// The cell for a point outside the index (or with the index disabled): the whole list
+    /// of tubes is scanned.
+    const NO_CELL: u32 = u32::MAX;
+
+    /// The cell of `s`, or [`Self::NO_CELL`] when the whole list must be scanned (index
+    /// disabled, or `s` outside the indexed area or in an empty cell).
+    fn cell(&self, s: &SlotVec) -> u32 {
         if !self.enabled {
-            return None;
+            return Self::NO_CELL;
         }
         let fx = (s[0] - self.origin[0]) / self.cell_m;
         let fy = (s[1] - self.origin[1]) / self.cell_m;
         if !(fx >= 0.0 && fy >= 0.0) || fx >= self.cols as f64 || fy >= self.rows as f64 {
-            return None;
+            return Self::NO_CELL;
         }
         let cell = fy as usize * self.cols + fx as usize;
-        let (a, b) = (self.offsets[cell] as usize, self.offsets[cell + 1] as usize);
-        if a == b {
-            None
+        if self.offsets[cell] == self.offsets[cell + 1] {
+            Self::NO_CELL
         } else {
-            Some(&self.items[a..b])
+            cell as u32
         }
+    }
+
+    /// The tubes of `cell`, or `None` for [`Self::NO_CELL`].
+    fn candidates_in(&self, cell: u32) -> Option<&[u32]> {
+        if cell == Self::NO_CELL {
+            return None;
+        }
+        let cell = cell as usize;
+        let (a, b) = (self.offsets[cell] as usize, self.offsets[cell + 1] as usize);
+        Some(&self.items[a..b])
     }
 }
 
@@ -430,6 +525,61 @@ mod tests {
             if expected.penetration_m < 0.01 {
                 assert_eq!(g.contact(&s), expected, "at {s:?}");
             }
+        }
+    }
+
+    #[test]
+    fn cached_queries_along_a_path_equal_fresh_ones_bit_for_bit() {
+        // A 6x6 grid of corridors (square ends, so the grid index is on) and one with round
+        // ends; a point wanders in small steps through corridors, junctions and walls.
+        for corners in [CornerStyle::Square, CornerStyle::Round] {
+            let mut points = vec![];
+            let mut tubes = vec![];
+            for j in 0..6 {
+                for i in 0..6 {
+                    points.push(vec![i as f64 * 0.1, j as f64 * 0.1]);
+                    let k = j * 6 + i;
+                    if i > 0 {
+                        tubes.push((k - 1, k));
+                    }
+                    if j > 0 {
+                        tubes.push((k - 6, k));
+                    }
+                }
+            }
+            let g = SlotGeometry::new(&slot(points, tubes, corners), 0.01);
+            assert!(g.index.enabled);
+            let mut cache = ContactCache::default();
+            let mut s = [0.0, 0.0, 0.0];
+            let mut x: u64 = 12345;
+            let mut heading: f64 = 0.3;
+            let mut shortcuts = 0;
+            for _ in 0..20_000 {
+                // A splitmix step turns the heading a little; the point bounces off the
+                // box around the grid, through corridors, junctions and walls.
+                x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+                let r = (x ^ (x >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+                heading += ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2;
+                for (k, step) in [heading.cos(), heading.sin()].into_iter().enumerate() {
+                    s[k] += 2e-4 * step;
+                    if !(-0.03..=0.53).contains(&s[k]) {
+                        s[k] = s[k].clamp(-0.03, 0.53);
+                        heading = if k == 0 {
+                            std::f64::consts::PI - heading
+                        } else {
+                            -heading
+                        };
+                    }
+                }
+                let before = cache;
+                let cached = g.contact_cached(&s, &mut cache);
+                shortcuts += usize::from(before == cache && cached.penetration_m > 0.0);
+                assert_eq!(cached, g.contact(&s), "at {s:?}");
+            }
+            assert!(
+                shortcuts > 100,
+                "{corners:?}: {shortcuts} queries took the shortcut"
+            );
         }
     }
 }

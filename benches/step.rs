@@ -1,6 +1,6 @@
 //! Plant + CSF controller steps per second: the built-in maze, the shared 10x10 benchmark maze
-//! (the workload MuJoCo steps at about 211 000 steps/s), and a generated 50x50 maze whose
-//! contact queries go through the slot's grid index. One iteration is one control period:
+//! (the workload MuJoCo steps at about 211 000 steps/s), and generated 50x50 and 100x100 mazes
+//! whose contact queries go through the slot's grid index. One iteration is one control period:
 //! one controller command and one plant step (with its substeps and sensor noise).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -21,6 +21,16 @@ fn bench(c: &mut Criterion) {
             generate_maze(&MazeSpec {
                 cols: 50,
                 rows: 50,
+                seed: 1,
+                ..MazeSpec::default()
+            })
+            .unwrap(),
+        ),
+        (
+            "maze100x100",
+            generate_maze(&MazeSpec {
+                cols: 100,
+                rows: 100,
                 seed: 1,
                 ..MazeSpec::default()
             })

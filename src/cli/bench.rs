@@ -2,8 +2,15 @@
 //! `benches/` (`contex::bench`): plant + CSF controller steps, a CDMP fit and roll-out,
 //! discovery on generated mazes, and Q(λ) on a 40 × 40 maze graph. A quick look; the
 //! criterion benchmarks (`cargo bench`) give the statistics.
+//!
+//! `--peers DIR` measures the stepping side by side with MuJoCo's C loop on the same 10x10
+//! maze, from the peers kit set up in DIR (`setup.sh DIR`: `DIR/venv`, `DIR/bench/maze.py`):
+//! rounds of ours then theirs, back to back, both in thread CPU time (which other processes on
+//! the cores do not inflate the way they inflate wall time), and prints the ratio per round.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
@@ -12,7 +19,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use contex::bench::{csf_steps, maze_learning_workload, ms_per_call, synthetic_demo, Clock};
+use contex::bench::{
+    csf_steps, maze_learning_workload, ms_per_call, synthetic_demo, thread_cpu_ns, Clock,
+};
 use contex::dmp::{rms_errors, CartesianDmp, DmpConfig};
 use contex::graph::{Discoverer, DiscoveryConfig};
 use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost};
@@ -26,7 +35,8 @@ use super::progress::spinner;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BenchKind {
-    /// Plant + CSF controller steps per second on the built-in maze and the 10x10 maze.
+    /// Plant + CSF controller steps per second on the built-in maze, the 10x10 maze and a
+    /// generated 100x100 maze.
     Step,
     /// CDMP fit (50 basis functions) of a 1000-sample pose trajectory, and its roll-out.
     Dmp,
@@ -38,7 +48,7 @@ pub enum BenchKind {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Only these benchmarks (comma-separated) [default: all]
+    /// Only these benchmarks (comma-separated) [default: all, none with `--peers`]
     #[arg(long, value_enum, value_delimiter = ',', value_name = "KIND,...")]
     only: Vec<BenchKind>,
     /// Maze sides for the discovery benchmark (n for an n x n maze); 40 takes minutes.
@@ -47,6 +57,13 @@ pub struct BenchArgs {
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
+    /// Also step MuJoCo's C loop on the same 10x10 maze, from the peers kit set up in DIR
+    /// (`setup.sh DIR`), back to back with ours, and print the ratios.
+    #[arg(long, value_name = "DIR")]
+    peers: Option<PathBuf>,
+    /// Rounds of the side-by-side comparison (ours, then MuJoCo's, per round).
+    #[arg(long, default_value_t = 3, value_name = "N")]
+    rounds: u32,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -59,6 +76,119 @@ struct BenchReport {
     discover: Vec<DiscoverResult>,
     #[serde(skip_serializing_if = "Option::is_none")]
     learn: Option<LearnResult>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    peers: Option<PeersResult>,
+}
+
+/// Ours against MuJoCo's C loop on maze10x10, round by round.
+#[derive(Debug, Serialize)]
+struct PeersResult {
+    mujoco: String,
+    walls: u32,
+    steps: u64,
+    rounds: Vec<PeerRound>,
+    /// The median over the rounds of ours ÷ MuJoCo's steps per CPU second.
+    median_ratio: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct PeerRound {
+    /// Plant + CSF controller on maze10x10, steps per second of thread CPU time.
+    ours_steps_per_s: f64,
+    /// MuJoCo's `mj_step(m, d, nstep)` on the kit's maze, steps per second of thread CPU time.
+    mujoco_steps_per_s: f64,
+    /// MuJoCo's rate in wall time (inflated by other load, for reference).
+    mujoco_wall_steps_per_s: f64,
+    ratio: f64,
+}
+
+/// What the peer script prints.
+#[derive(Debug, serde::Deserialize)]
+struct MujocoRun {
+    mujoco: String,
+    walls: u32,
+    cpu_steps_per_s: f64,
+    wall_steps_per_s: f64,
+}
+
+/// The MuJoCo side, run with the kit's Python as `python -c SCRIPT KIT_BENCH_DIR N REPS`.
+const MUJOCO_SCRIPT: &str = include_str!("../../benches/peers/mujoco_maze.py");
+
+/// Steps per side and batch in the side-by-side comparison.
+const PEER_STEPS: u64 = 200_000;
+
+/// Steps per CPU second of plant + CSF controller on `sim`: the best of 3 batches of `steps`.
+fn ours_cpu_steps_per_s(sim: &Sim, steps: u64) -> Result<f64> {
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t0 = thread_cpu_ns().context("thread CPU time is not reported on this platform")?;
+        std::hint::black_box(csf_steps(sim, steps));
+        let t1 = thread_cpu_ns().context("thread CPU time is not reported on this platform")?;
+        best = best.min((t1 - t0) as f64 * 1e-9);
+    }
+    Ok(steps as f64 / best)
+}
+
+fn mujoco_run(python: &Path, kit: &Path, steps: u64) -> Result<MujocoRun> {
+    let out = Command::new(python)
+        .arg("-c")
+        .arg(MUJOCO_SCRIPT)
+        .arg(kit)
+        .arg(steps.to_string())
+        .arg("3")
+        .output()
+        .with_context(|| format!("running {}", python.display()))?;
+    if !out.status.success() {
+        bail!(
+            "the MuJoCo peer script failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.trim())
+        .with_context(|| format!("reading the MuJoCo peer script's output {:?}", text.trim()))
+}
+
+fn bench_peers(dir: &Path, rounds: u32) -> Result<PeersResult> {
+    let python = dir.join("venv/bin/python");
+    let kit = dir.join("bench");
+    if !python.is_file() || !kit.join("maze.py").is_file() {
+        bail!(
+            "--peers {}: no venv/bin/python and bench/maze.py there; set the kit up with \
+             `bash setup.sh {}` first",
+            dir.display(),
+            dir.display()
+        );
+    }
+    let (world, _) = resolve_world("maze10x10")?;
+    let sim = Sim::new(&world, 1);
+    let progress = spinner("peers");
+    let mut out = Vec::new();
+    let mut version = (String::new(), 0);
+    for k in 0..rounds.max(1) {
+        progress.set_message(format!("round {}: ours", k + 1));
+        let ours = ours_cpu_steps_per_s(&sim, PEER_STEPS)?;
+        progress.set_message(format!("round {}: MuJoCo", k + 1));
+        let theirs = mujoco_run(&python, &kit, PEER_STEPS)?;
+        version = (theirs.mujoco.clone(), theirs.walls);
+        out.push(PeerRound {
+            ours_steps_per_s: ours,
+            mujoco_steps_per_s: theirs.cpu_steps_per_s,
+            mujoco_wall_steps_per_s: theirs.wall_steps_per_s,
+            ratio: ours / theirs.cpu_steps_per_s,
+        });
+    }
+    progress.finish_and_clear();
+    let mut ratios: Vec<f64> = out.iter().map(|r| r.ratio).collect();
+    ratios.sort_by(f64::total_cmp);
+    Ok(PeersResult {
+        mujoco: version.0,
+        walls: version.1,
+        steps: PEER_STEPS,
+        median_ratio: ratios[ratios.len() / 2],
+        rounds: out,
+    })
 }
 
 #[derive(Debug, Serialize)]
@@ -116,8 +246,20 @@ const STEPS: u64 = 20_000;
 
 fn bench_step() -> Result<Vec<StepResult>> {
     let mut out = Vec::new();
-    for name in ["maze", "maze10x10"] {
-        let (world, _) = resolve_world(name)?;
+    // A generated 100x100 maze (20 000 tubes) shows that the contact query does not grow
+    // with the maze.
+    let big = generate_maze(&MazeSpec {
+        cols: 100,
+        rows: 100,
+        seed: 1,
+        ..MazeSpec::default()
+    })?;
+    for name in ["maze", "maze10x10", "maze100x100"] {
+        let world = if name == "maze100x100" {
+            big.clone()
+        } else {
+            resolve_world(name)?.0
+        };
         let sim = Sim::new(&world, 1);
         let period = sim.control_period_s();
         let progress = spinner("step");
@@ -298,11 +440,34 @@ fn text(r: &BenchReport) -> String {
             l.runs
         );
     }
+    if let Some(p) = &r.peers {
+        for (k, x) in p.rounds.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "peers     maze10x10 round {}: ours {:>9.0} steps/s, MuJoCo {} C loop ({} walls) \
+                 {:>8.0} steps/s (CPU time; {:.0} in wall time): {:.1}x",
+                k + 1,
+                x.ours_steps_per_s,
+                p.mujoco,
+                p.walls,
+                x.mujoco_steps_per_s,
+                x.mujoco_wall_steps_per_s,
+                x.ratio
+            );
+        }
+        let _ = writeln!(
+            s,
+            "peers     maze10x10 ours / MuJoCo: {:.1}x (median of {} rounds)",
+            p.median_ratio,
+            p.rounds.len()
+        );
+    }
     s
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
-    let all = a.only.is_empty();
+    // `--peers` alone is the side-by-side comparison only.
+    let all = a.only.is_empty() && a.peers.is_none();
     let on = |k: BenchKind| all || a.only.contains(&k);
     if on(BenchKind::Discover) && a.sizes.is_empty() {
         bail!("--sizes: give at least one maze side");
@@ -319,6 +484,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     if on(BenchKind::Learn) {
         report.learn = Some(bench_learn()?);
+    }
+    if let Some(dir) = &a.peers {
+        report.peers = Some(bench_peers(dir, a.rounds)?);
     }
     if a.json {
         print(&json(&report)?);

@@ -261,6 +261,22 @@ fn bench_reports_its_workloads() {
     assert_eq!(m["nodes"], m["truth_nodes"], "{m}");
     assert!(m["robot_time_s"].as_f64().unwrap() > 0.0, "{m}");
     assert!(v.get("step").is_none() && v.get("learn").is_none(), "{v}");
+    let o = contex(&[
+        "bench",
+        "--only",
+        "discover",
+        "--sizes",
+        "3",
+        "--strategy",
+        "tour",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let m = &v["discover"][0];
+    assert_eq!(m["strategy"], "Tour", "{m}");
+    assert_eq!(m["nodes"], m["truth_nodes"], "{m}");
+    assert_eq!(m["iterations"], 1, "{m}");
 
     let bad = contex(&["bench", "--only", "discover", "--sizes", "1"]);
     assert!(!bad.status.success());

@@ -23,7 +23,7 @@ use contex::bench::{
     csf_steps, maze_learning_workload, ms_per_call, synthetic_demo, thread_cpu_ns, Clock,
 };
 use contex::dmp::{rms_errors, CartesianDmp, DmpConfig};
-use contex::graph::{Discoverer, DiscoveryConfig};
+use contex::graph::{Discoverer, DiscoveryConfig, Strategy};
 use contex::learn::{bfs_path, run_many, BandConfig, OptimalCost};
 use contex::world::truth::ground_truth;
 use contex::world::{generate_maze, resolve_world, MazeSpec, Plant, Sim};
@@ -54,6 +54,9 @@ pub struct BenchArgs {
     /// Maze sides for the discovery benchmark (n for an n x n maze); 40 takes minutes.
     #[arg(long, value_delimiter = ',', value_name = "N,...", default_values_t = [5, 10, 20])]
     sizes: Vec<usize>,
+    /// Exploration strategy of the discovery benchmark.
+    #[arg(long, value_enum, default_value = "wall-follow")]
+    strategy: super::explore::StrategyArg,
     /// Print machine-readable JSON.
     #[arg(long)]
     json: bool,
@@ -218,7 +221,9 @@ struct DiscoverResult {
     truth_nodes: usize,
     nodes: usize,
     edges: usize,
+    strategy: String,
     passes: usize,
+    iterations: usize,
     corridor_m: f64,
     robot_time_s: f64,
     robot_s_per_corridor_m: f64,
@@ -303,7 +308,7 @@ fn bench_dmp() -> Result<DmpResult> {
     })
 }
 
-fn bench_discover(sizes: &[usize]) -> Result<Vec<DiscoverResult>> {
+fn bench_discover(sizes: &[usize], strategy: Strategy) -> Result<Vec<DiscoverResult>> {
     let mut out = Vec::new();
     for &n in sizes {
         if !(2..=100).contains(&n) {
@@ -321,9 +326,12 @@ fn bench_discover(sizes: &[usize]) -> Result<Vec<DiscoverResult>> {
         progress.set_message(format!("{n}x{n}"));
         let mut sim = Sim::new(&world, 1);
         let t = Instant::now();
-        let d = Discoverer::new(DiscoveryConfig::for_world(&world))?
-            .run(&mut sim)
-            .with_context(|| format!("exploring the {n}x{n} maze"))?;
+        let d = Discoverer::new(DiscoveryConfig {
+            strategy,
+            ..DiscoveryConfig::for_world(&world)
+        })?
+        .run(&mut sim)
+        .with_context(|| format!("exploring the {n}x{n} maze"))?;
         let wall_time_s = t.elapsed().as_secs_f64();
         progress.finish_and_clear();
         out.push(DiscoverResult {
@@ -331,7 +339,9 @@ fn bench_discover(sizes: &[usize]) -> Result<Vec<DiscoverResult>> {
             truth_nodes: truth.nodes.len(),
             nodes: d.nodes.len(),
             edges: d.edges.len(),
+            strategy: format!("{strategy:?}"),
             passes: d.stats.passes,
+            iterations: d.stats.iterations,
             corridor_m,
             robot_time_s: d.stats.robot_time_s,
             robot_s_per_corridor_m: d.stats.robot_time_s / corridor_m,
@@ -410,13 +420,15 @@ fn text(r: &BenchReport) -> String {
     for x in &r.discover {
         let _ = writeln!(
             s,
-            "discover  {:<7} {:>4}/{:<4} nodes, {:>5} edges, {:>5} passes, {:>8.1} s robot time \
-             ({:.1} s per m of corridor), {:.2} s wall",
+            "discover  {:<7} {:>4}/{:<4} nodes, {:>5} edges, {:>5} passes, {:>4} iterations \
+             ({}), {:>8.1} s robot time ({:.1} s per m of corridor), {:.2} s wall",
             x.maze,
             x.nodes,
             x.truth_nodes,
             x.edges,
             x.passes,
+            x.iterations,
+            x.strategy,
             x.robot_time_s,
             x.robot_s_per_corridor_m,
             x.wall_time_s
@@ -480,7 +492,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         report.dmp = Some(bench_dmp()?);
     }
     if on(BenchKind::Discover) {
-        report.discover = bench_discover(&a.sizes)?;
+        report.discover = bench_discover(&a.sizes, a.strategy.strategy())?;
     }
     if on(BenchKind::Learn) {
         report.learn = Some(bench_learn()?);

@@ -23,13 +23,23 @@ use super::progress::PassProgress;
 use super::record::RecordArgs;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
-enum StrategyArg {
+pub(super) enum StrategyArg {
     /// Wall-following passes with probing wrenches, one per (node, direction, probe).
     WallFollow,
     /// Algorithm 1's iterations as a hand-on-wall tour (planar slots, kappa 0).
     Tour,
     /// Stop-and-probe: short steps, all directions probed after each.
     StopAndProbe,
+}
+
+impl StrategyArg {
+    pub(super) fn strategy(self) -> Strategy {
+        match self {
+            StrategyArg::WallFollow => Strategy::WallFollow,
+            StrategyArg::Tour => Strategy::Tour,
+            StrategyArg::StopAndProbe => Strategy::StopAndProbe,
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -155,11 +165,7 @@ pub fn run(a: ExploreArgs) -> Result<()> {
     if let Some(k) = a.kappa {
         cfg.kappa = k;
     }
-    cfg.strategy = match a.strategy {
-        StrategyArg::WallFollow => Strategy::WallFollow,
-        StrategyArg::Tour => Strategy::Tour,
-        StrategyArg::StopAndProbe => Strategy::StopAndProbe,
-    };
+    cfg.strategy = a.strategy.strategy();
     if cfg.kappa > MAX_KAPPA {
         bail!("--kappa {}: expected 0 to {MAX_KAPPA}", cfg.kappa);
     }

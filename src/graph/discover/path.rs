@@ -344,9 +344,8 @@ pub(super) fn arrival_heading(samples: &[PathSample], span_m: f64) -> Option<Vec
 /// its tangent stuck (its probe pushing it, its tangent into the side wall) bounces off the
 /// far wall of the corner it reaches and comes back along the corridor's other wall, and the
 /// loop closes a few mm short of that corner. The corner is where it turned: of those
-/// samples, the one farthest from the last. (Measured: the 40x40 perfect maze of seed 1 closed
-/// such a loop 8 mm above the corner at (3.55, 1.05); from a place there, every pass into the
-/// corner's -x corridor met the side wall, and 202 of its 1106 nodes were never found.)
+/// samples, the one farthest from the last. A place where the loop closed, a few mm short of
+/// the corner, would send every pass into the corner's other corridor against its side wall.
 pub(super) fn turned_back_at(
     samples: &[PathSample],
     tol_m: f64,

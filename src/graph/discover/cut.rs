@@ -133,11 +133,7 @@ impl PlaceGrid {
     }
 
     pub(super) fn key(&self, p: &Vec3) -> [i64; 3] {
-        [
-            (p.x / self.cell_m).floor() as i64,
-            (p.y / self.cell_m).floor() as i64,
-            (p.z / self.cell_m).floor() as i64,
-        ]
+        cell_key(p, self.cell_m)
     }
 
     /// The place nearest to `pose` by [`pose_distance`] and its distance, if one is closer

@@ -433,11 +433,7 @@ pub(super) type IndexedSample = (Pose, Vec3, Vec3, u32);
 
 impl PathIndex {
     pub(super) fn key(&self, p: &Vec3) -> [i64; 3] {
-        [
-            (p.x / self.cell_m).floor() as i64,
-            (p.y / self.cell_m).floor() as i64,
-            (p.z / self.cell_m).floor() as i64,
-        ]
+        cell_key(p, self.cell_m)
     }
 
     /// The samples in the cell of `p` and in its 26 neighbours, cell by cell.
@@ -554,4 +550,13 @@ impl PathIndex {
         self.around(&pose.position_m)
             .any(|q| pose_distance(pose, &q.0, lever_m) < tol_m)
     }
+}
+
+/// The cubic cell of side `cell_m` that holds `p`, as integer coordinates.
+pub(super) fn cell_key(p: &Vec3, cell_m: f64) -> [i64; 3] {
+    [
+        (p.x / cell_m).floor() as i64,
+        (p.y / cell_m).floor() as i64,
+        (p.z / cell_m).floor() as i64,
+    ]
 }

@@ -50,6 +50,15 @@ struct Segment {
 }
 
 impl Segment {
+    /// The first and last samples of the chord of length `chord_m` that ends a chord before
+    /// arc length `s_m`: the corridor the robot ran along before it turned at `s_m`.
+    fn chord_before(&self, s_m: f64, chord_m: f64) -> (usize, usize) {
+        (
+            self.arc.sample[self.arc.at(s_m - 2.0 * chord_m)],
+            self.arc.sample[self.arc.at(s_m - chord_m)],
+        )
+    }
+
     /// The centre line of the corridor the pass ran along between samples `a` and `b`
     /// (indices into the pass): along the chord, through the samples' mean position moved
     /// half a play off the wall their mean contact force shows ([`centre_line`]).
@@ -200,8 +209,7 @@ impl Run<'_> {
                             // The corridor before the corner: the chord before the one that
                             // turns (the robot crosses the play as it turns).
                             let s_m = seg.arc.s_m[m];
-                            let a = seg.arc.sample[seg.arc.at(s_m - 2.0 * corner_chord)];
-                            let b = seg.arc.sample[seg.arc.at(s_m - corner_chord)];
+                            let (a, b) = seg.chord_before(s_m, corner_chord);
                             seg.corner_pending = Some((seg.arc.sample[m], a, b, s_now));
                         }
                         if let Some((j, a, b, found)) = seg.corner_pending {
@@ -254,8 +262,7 @@ impl Run<'_> {
                                 // The branch is the chord before the one that turns onto
                                 // the earlier path.
                                 let s_j = seg.arc.s_m[seg.arc.of_sample(j)];
-                                let a = seg.arc.sample[seg.arc.at(s_j - 2.0 * corner_chord)];
-                                let b = seg.arc.sample[seg.arc.at(s_j - corner_chord)];
+                                let (a, b) = seg.chord_before(s_j, corner_chord);
                                 let here = seg.poses[j].0;
                                 let pose = match earlier_line(j) {
                                     Some(e) => cross_at(
@@ -395,8 +402,7 @@ impl Run<'_> {
                     // more than the walls show.
                     if seg.arc.len() > 1 {
                         let s_end = seg.arc.length_m();
-                        let a = seg.arc.sample[seg.arc.at(s_end - 2.0 * corner_chord)];
-                        let b = seg.arc.sample[seg.arc.at(s_end - corner_chord)];
+                        let (a, b) = seg.chord_before(s_end, corner_chord);
                         if let (((p0, u), true), true) = (
                             seg.settled_line(a, b.max(a + 1), half_play, wall_n),
                             b < samples.len(),

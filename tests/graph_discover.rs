@@ -175,6 +175,50 @@ fn the_tour_finds_the_built_in_maze_with_sticky_walls() {
     }
 }
 
+/// The tour's tolerances follow the play it measures, so a groove wider than the built-in
+/// maze's 2 mm clearance (a play of 2.3 and 4.5 times as much) is found as exactly: where a
+/// pass left or met an earlier path, and where it turned, lie farther from the crossing of
+/// the corridors, and a pass that runs on past the end of an earlier one is no junction.
+#[test]
+fn the_tour_finds_the_built_in_maze_in_wider_grooves() {
+    for clearance in [0.003, 0.005] {
+        let (mut world, _) = resolve_world("maze").unwrap();
+        if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
+            slot.clearance_m = clearance;
+        }
+        for seed in 0..6 {
+            discover_and_compare_with(&world, tour_config(&world), seed)
+                .unwrap_or_else(|e| panic!("clearance {clearance} m, seed {seed}: {e}"));
+        }
+    }
+}
+
+/// A groove wider than the play the tour guesses before it has measured one: the probes at
+/// rest at the start reach far enough to meet its walls, and the play measured is the free
+/// width between them (twice the clearance, plus the walls' give under the probing force).
+#[test]
+fn the_tour_measures_a_play_wider_than_its_guess() {
+    let clearance = 0.010;
+    let (mut world, _) = resolve_world("maze").unwrap();
+    if let contex::world::schema::MechanismDef::Slot(slot) = &mut world.mechanism {
+        slot.clearance_m = clearance;
+    }
+    let cfg = tour_config(&world);
+    let guess = cfg.rules.initial_play_per_start_progress * cfg.csf.stop.start_progress_m;
+    assert!(guess < clearance, "the guess {guess} m must be too small");
+    for seed in 0..3 {
+        let mut sim = Sim::new(&world, seed);
+        let (d, _) = Discoverer::new(cfg.clone())
+            .unwrap()
+            .run_keeping(&mut sim, &mut ());
+        let play = d.stats.play_m;
+        assert!(
+            play > 2.0 * clearance && play < 2.2 * clearance,
+            "seed {seed}: play {play} m for a clearance of {clearance} m"
+        );
+    }
+}
+
 /// A square loop whose start and goal are corners: no two opposite walls at the start, so
 /// the tour measures the play in the first corridor, and the goal's node is centred on the
 /// walls its probes meet, so the corridor down from it opens.

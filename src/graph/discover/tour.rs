@@ -51,6 +51,9 @@ pub(super) struct TourState {
     /// Where the last segment stopped past a new node, inside the corridor it goes on
     /// along: the next segment starts there if it cannot start from the node's place.
     pub resume: Option<Pose>,
+    /// Whether probes at rest reach a whole node tolerance while the play is unmeasured
+    /// ([`Run::rest_reach_m`]).
+    pub wide_reach: bool,
 }
 
 impl PathIndex {
@@ -99,6 +102,15 @@ impl PathIndex {
 }
 
 impl Run<'_> {
+    /// Whether the earlier sample `q` lies within `tol_m` of the last sample of its pass.
+    pub(super) fn near_pass_end(&self, q: &IndexedSample, tol_m: f64) -> bool {
+        self.d
+            .passes
+            .get(q.3 as usize)
+            .and_then(|p| p.poses.last())
+            .is_some_and(|(_, end)| pose_distance(end, &q.0, self.lever_m) < tol_m)
+    }
+
     /// The play used for the tolerances: measured, or assumed from the start progress.
     pub(super) fn play_m(&self) -> f64 {
         self.tour.play_m.unwrap_or(
@@ -317,9 +329,15 @@ impl Run<'_> {
     }
 
     /// How far a probe at rest must move the robot for its direction to count as a way: the
-    /// play and twice the start progress beyond it, or half a node tolerance, the larger.
+    /// play and twice the start progress beyond it, or half a node tolerance, the larger; a
+    /// whole node tolerance while [`TourState::wide_reach`] is set.
     pub(super) fn rest_reach_m(&self) -> f64 {
-        (self.play_m() + 2.0 * self.cfg.csf.stop.start_progress_m).max(0.5 * self.node_tol_m)
+        let least = if self.tour.wide_reach && self.tour.play_m.is_none() {
+            self.node_tol_m
+        } else {
+            0.5 * self.node_tol_m
+        };
+        (self.play_m() + 2.0 * self.cfg.csf.stop.start_progress_m).max(least)
     }
 
     /// Probe at rest every direction of `node` not known yet, once per node: `free` are
@@ -498,6 +516,17 @@ impl Run<'_> {
         self.probe_node(plant, 0, &[], None)?;
         if self.tour.play_m.is_none() {
             self.measure_play(plant)?;
+        }
+        if self.tour.play_m.is_none() {
+            // No two opposite walls within the guessed play's reach: the groove may be wider
+            // than guessed, and its walls taken for ways. Probe again as far as a node
+            // tolerance, the least distance the user says tells two places apart.
+            self.tour.wide_reach = true;
+            self.tour.probed[0] = false;
+            self.probe_node(plant, 0, &[], None)?;
+            if self.tour.play_m.is_none() {
+                self.measure_play(plant)?;
+            }
         }
         self.record_growth(false);
         Ok(())

@@ -164,6 +164,14 @@ impl Run<'_> {
             end: None,
         };
         let leave_r = rules.leave_per_node * tol;
+        // A pass is off an earlier path once it is a path tolerance from every sample of
+        // it, and those samples lie anywhere across the play, as does the pass: where it
+        // left or met the path is up to a path tolerance and a play from the crossing of the
+        // two corridors' centre lines.
+        let junction_reach = tol.max(path_tol + self.play_m());
+        // A turn is measured between two chords, so it is seen up to a chord past the
+        // corner, and the pass runs anywhere across the play.
+        let corner_reach = tol.max(self.corner_chord_m() + self.play_m());
         let half_play = 0.5 * self.play_m();
         let corner_chord = self.corner_chord_m();
         let wait_m = rules.corner_wait_chords * corner_chord;
@@ -176,11 +184,13 @@ impl Run<'_> {
                         || pose_distance(&pose, &start_pose, lever) < tol;
                     (!known).then_some(SegmentEnd::NewNode { pose, at, goal })
                 };
-                // Where two centre lines cross, if within a node tolerance of `near`; else
-                // `near` itself.
+                // Where two centre lines cross, if within `reach` of `near`; else `near`
+                // itself.
                 let cross_at =
-                    |near: &Pose, la: (Vec3, Vec3), lb: (Vec3, Vec3)| match crossing(&la, &lb) {
-                        Some(c) if (c - near.position_m).norm() < tol => Pose {
+                    |near: &Pose, la: (Vec3, Vec3), lb: (Vec3, Vec3), reach: f64| match crossing(
+                        &la, &lb,
+                    ) {
+                        Some(c) if (c - near.position_m).norm() < reach => Pose {
                             position_m: c,
                             orientation: near.orientation,
                         },
@@ -225,7 +235,8 @@ impl Run<'_> {
                                 if let Some(before) =
                                     before.filter(|b| crossing(b, &after).is_some())
                                 {
-                                    let pose = cross_at(&seg.poses[j].0, before, after);
+                                    let pose =
+                                        cross_at(&seg.poses[j].0, before, after, corner_reach);
                                     seg.end = new_node(run, pose, j, false);
                                 }
                             }
@@ -254,9 +265,18 @@ impl Run<'_> {
                         };
                         match (seg.end, event) {
                             (None, Some(PathEvent::Diverged(j))) => {
+                                // Where the earlier path ends, the pass runs on past it:
+                                // that path went no farther, and turned nowhere else.
+                                let (here, _, f) = seg.poses[j];
+                                let past_end = run
+                                    .index
+                                    .nearest_visible(&here, &f, path_tol, lever, wall_n)
+                                    .is_some_and(|q| run.near_pass_end(&q, path_tol));
                                 // The branch is measured once the pass has run a chord
                                 // along it.
-                                seg.junction_pending = Some((j, earlier_line(j), s_now));
+                                if !past_end {
+                                    seg.junction_pending = Some((j, earlier_line(j), s_now));
+                                }
                             }
                             (None, Some(PathEvent::Rejoined(j))) => {
                                 // The branch is the chord before the one that turns onto
@@ -269,6 +289,7 @@ impl Run<'_> {
                                         &here,
                                         e,
                                         seg.line(a, b.max(a + 1), half_play, wall_n),
+                                        junction_reach,
                                     ),
                                     None => here,
                                 };
@@ -283,10 +304,14 @@ impl Run<'_> {
                                 seg.junction_pending = None;
                                 let here = seg.poses[j].0;
                                 let pose = match earlier {
-                                    Some(e) => cross_at(&here, e, branch),
-                                    None => here,
+                                    // Along the earlier path's own corridor the pass runs
+                                    // on past where that path ended: no junction.
+                                    Some(e) => Some(cross_at(&here, e, branch, junction_reach)),
+                                    None => Some(here),
                                 };
-                                seg.end = new_node(run, pose, j, false);
+                                if let Some(pose) = pose {
+                                    seg.end = new_node(run, pose, j, false);
+                                }
                             }
                         }
                     }
@@ -335,13 +360,15 @@ impl Run<'_> {
             if let Some((j, line, corner)) = pending.filter(|p| last < i && p.0 < last) {
                 let here = seg.poses[j].0;
                 let after = seg.line(last, i, half_play, wall_n);
+                let reach = if corner { corner_reach } else { junction_reach };
                 let pose = match line.map(|l| (crossing(&l, &after), l)) {
-                    Some((Some(c), _)) if (c - here.position_m).norm() < tol => Some(Pose {
+                    Some((Some(c), _)) if (c - here.position_m).norm() < reach => Some(Pose {
                         position_m: c,
                         orientation: here.orientation,
                     }),
-                    // Corridors that do not cross make no corner.
-                    Some((None, _)) if corner => None,
+                    // Corridors that do not cross make no corner, nor a junction: the
+                    // pass ran on along the earlier path's corridor.
+                    Some((None, _)) => None,
                     _ => Some(here),
                 };
                 if let Some(pose) = pose {

@@ -810,7 +810,7 @@ fn absurd_values_are_refused_with_their_place_and_cap() {
     let maze = maze_text();
     let door = builtin_world("door").unwrap();
     // (world, from, to, field, words the message must contain)
-    let cases: [(&str, &str, &str, &str, &str); 13] = [
+    let cases: [(&str, &str, &str, &str, &str); 16] = [
         (
             &maze,
             "start: (",
@@ -866,6 +866,27 @@ fn absurd_values_are_refused_with_their_place_and_cap() {
             "kappa: 4294967295",
             "explore.kappa",
             "expected 0 to 16",
+        ),
+        (
+            &maze,
+            "node_tolerance_m: 0.02,",
+            "node_tolerance_m: 0.02, controller: (lever_m_per_rad: 1e30),",
+            "explore.controller.lever_m_per_rad",
+            "at most 10 m",
+        ),
+        (
+            &maze,
+            "node_tolerance_m: 0.02,",
+            "node_tolerance_m: 0.02, controller: (plane_snap_rad: 2.0),",
+            "explore.controller.plane_snap_rad",
+            "below pi/2",
+        ),
+        (
+            &maze,
+            "node_tolerance_m: 0.02,",
+            "node_tolerance_m: 0.02, controller: (plane: (\"+z\", \"-z\")),",
+            "explore.controller.plane",
+            "different axes",
         ),
         (
             &maze,

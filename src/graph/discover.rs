@@ -124,9 +124,9 @@ pub struct DiscoveryConfig {
     pub attempts: usize,
     /// Move every place to the centre of the corridors that meet there once exploration is
     /// over ([`Run::centre_places`]), so that a replayed edge sets off from inside a
-    /// crossing rather than from the corner where discovery turned. Default `true`; off for
-    /// a held joint chain ([`DiscoveryConfig::for_world`]), whose limits and springs are no
-    /// corridor walls.
+    /// crossing rather than from the corner where discovery turned. Default `true`; a world
+    /// file sets it with `explore.centre_places` (off for a held joint chain, whose limits
+    /// and springs are no corridor walls).
     pub centre_places: bool,
     /// Most robot time discovery may take, in s, route replays and probes included (a
     /// bound against endless exploration). Default 36 000 (ten hours).
@@ -167,59 +167,29 @@ impl Default for DiscoveryConfig {
     }
 }
 
-/// The CSF configuration a world suggests: its pinned binormal, the followed space from its
-/// slot coordinates, how springs in a slot count against blocking, and a compliant wrist for a
-/// held joint chain.
+/// The CSF configuration a world's explore hints give: its pinned binormal and
+/// `explore.controller` ([`crate::world::schema::ControllerDef`]). The mechanism is not read:
+/// a robot on a real fixture knows only what its integrator says about it.
 pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig {
+    use crate::world::schema::FollowedDef;
+    let hints = &world.explore.controller;
     let mut cfg = CsfConfig::default();
     cfg.frame.pin_binormal = world.explore.pinned_binormal;
-    if let crate::world::schema::MechanismDef::Slot(slot) = &world.mechanism {
-        let rot = slot.coords.iter().filter(|c| c.is_rotation()).count();
-        cfg.space = match (rot, slot.coords.len() - rot) {
-            (0, _) => crate::control::FollowSpace::Translation,
-            (_, 0) => crate::control::FollowSpace::Rotation,
-            _ => crate::control::FollowSpace::Mixed,
-        };
-        cfg.setpoint.lever_m_per_rad = slot.lever_m;
-        if cfg.space == crate::control::FollowSpace::Mixed {
-            // One translation and one rotation (a bayonet in z and about z): probe within
-            // their plane, and meet rotation and translation with one impedance on the lever.
-            if let [a, b] = slot.coords.as_slice() {
-                let along = |c: crate::spec::Coord| Direction {
-                    coord: c,
-                    positive: true,
-                };
-                let (t, r) = if a.is_rotation() { (*b, *a) } else { (*a, *b) };
-                cfg.frame.plane = Some([along(t), along(r)]);
-            }
-            cfg.impedance.lever_scaled_rotation = true;
-        }
-        // Springs along the way resist a motion that goes on: while the robot moves, that is
-        // no wall. A bayonet's spring pushes it out all the way in, head-on against every
-        // push inwards. On a gear lever's 3-D lanes a contact within 45° of head-on still
-        // blocks while the robot moves (the creep into the return spring at a lane's end
-        // counted as moving, and the pass traced round the end instead of stalling), and one
-        // met at a slant does not: the lane's ceiling, met 27° off its plane after the return
-        // spring lifted the lever, had frozen the tangent into it, and the pass ground along
-        // the ceiling and stalled 9 mm short of the reverse lane.
-        cfg.tangent.blocked_only_at_standstill = !slot.springs.is_empty();
-        if cfg.space == crate::control::FollowSpace::Translation && !slot.springs.is_empty() {
-            cfg.tangent.blocked_while_advancing_angle_rad = std::f64::consts::FRAC_PI_4;
-            // The return spring lifts the lever while it moves along the lane behind the
-            // push-down: a tangent within 45° of the plane of a pinned binormal is kept in it.
-            cfg.frame.plane_snap_rad = std::f64::consts::FRAC_PI_4;
-        }
-        // A return spring in the slot (a gear lever's push-down) resists the whole way: a start
-        // that keeps moving is a start.
-        cfg.stop.advance_against_resistance = !slot.springs.is_empty();
-    }
-    if let crate::world::schema::MechanismDef::Chain(_) = &world.mechanism {
-        // The held handle turns the hand with it: a wrist held at its start orientation would
-        // take the handle's torque (60 Nm/rad against a 1.5 Nm/rad return spring stops the
-        // door's handle after 0.02 rad), so the wrist is left compliant and the grasp sets it.
+    cfg.space = match hints.space {
+        FollowedDef::Translation => crate::control::FollowSpace::Translation,
+        FollowedDef::Rotation => crate::control::FollowSpace::Rotation,
+        FollowedDef::Mixed => crate::control::FollowSpace::Mixed,
+    };
+    cfg.setpoint.lever_m_per_rad = hints.lever_m_per_rad;
+    cfg.frame.plane = hints.plane.map(|(a, b)| [a, b]);
+    // A translation and a rotation followed together meet one impedance on the lever.
+    cfg.impedance.lever_scaled_rotation = hints.space == FollowedDef::Mixed;
+    cfg.tangent.blocked_only_at_standstill = hints.springs_along_the_way;
+    cfg.tangent.blocked_while_advancing_angle_rad = hints.blocked_while_advancing_rad;
+    cfg.frame.plane_snap_rad = hints.plane_snap_rad;
+    cfg.stop.advance_against_resistance = hints.resisted_start;
+    if hints.compliant_wrist {
         cfg.hold.stiffness_nm_per_rad = 0.0;
-        // Return springs resist every motion of a chain: a start that keeps moving is a start.
-        cfg.stop.advance_against_resistance = true;
     }
     cfg
 }
@@ -240,10 +210,7 @@ impl DiscoveryConfig {
             attempts: e.attempts,
             pairs: e.pairs.clone(),
             stop_at_target: e.stop_at_target,
-            centre_places: !matches!(
-                world.mechanism,
-                crate::world::schema::MechanismDef::Chain(_)
-            ),
+            centre_places: e.centre_places,
             csf: csf_config_for_world(world),
             ..DiscoveryConfig::default()
         }

@@ -986,6 +986,43 @@ fn validate(w: &WorldDef) -> Check {
             format!("is {} (expected 1 to 1000 attempts)", e.attempts),
         ));
     }
+    let c = &e.controller;
+    positive(
+        "explore.controller.lever_m_per_rad",
+        c.lever_m_per_rad,
+        "metres per radian",
+    )?;
+    if c.lever_m_per_rad > 10.0 {
+        return Err(problem(
+            "explore.controller.lever_m_per_rad",
+            format!(
+                "is {} m (expected a robot's lever, at most 10 m)",
+                c.lever_m_per_rad
+            ),
+        ));
+    }
+    for (field, v) in [
+        (
+            "explore.controller.blocked_while_advancing_rad",
+            c.blocked_while_advancing_rad,
+        ),
+        ("explore.controller.plane_snap_rad", c.plane_snap_rad),
+    ] {
+        if !(v.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&v)) {
+            return Err(problem(
+                field,
+                format!("is {v} (expected an angle from 0 to below pi/2 rad)"),
+            ));
+        }
+    }
+    if let Some((a, b)) = c.plane {
+        if a.coord == b.coord {
+            return Err(problem(
+                "explore.controller.plane",
+                format!("is (\"{a}\", \"{b}\") (expected two directions along different axes)"),
+            ));
+        }
+    }
     for (i, leaf) in e.leaves.iter().enumerate() {
         if leaf.skill.trim().is_empty() {
             return Err(problem(

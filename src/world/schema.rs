@@ -551,6 +551,86 @@ pub struct ExploreDef {
     /// opening needs a learned force profile (see `graph::train_leaf_edges`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub leaves: Vec<LeafDef>,
+    /// How the constraint-space-following controller is set up for this task, as a robot
+    /// integrator would set it up for a fixture (default: translation, the paper's gains).
+    /// Discovery and execution read the controller from here and from `pinned_binormal`,
+    /// never from the mechanism, which a real robot does not know.
+    #[serde(skip_serializing_if = "ControllerDef::is_default")]
+    pub controller: ControllerDef,
+    /// Move every place to the centre of the corridors that meet there once exploration is
+    /// over, so that a replayed edge sets off from inside a crossing rather than from the
+    /// corner where discovery turned (default `true`; `false` for a held joint chain, whose
+    /// limits and springs are no corridor walls).
+    #[serde(skip_serializing_if = "is_true")]
+    pub centre_places: bool,
+}
+
+/// The part of the pose the controller follows ([`ControllerDef::space`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FollowedDef {
+    /// Position only (mazes, a gear lever).
+    #[default]
+    Translation,
+    /// Orientation only (a knob).
+    Rotation,
+    /// One translation and one rotation together (a bayonet pushed in and turned).
+    Mixed,
+}
+
+/// The controller hints of a world ([`ExploreDef::controller`]): what a robot integrator
+/// says about a fixture. Fields left out keep their defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerDef {
+    /// The part of the pose that is followed (default `Translation`). `Mixed` also meets
+    /// rotation and translation with one impedance on the lever.
+    pub space: FollowedDef,
+    /// Metres of motion per radian of rotation in the controller's distances and set-point
+    /// (default 0.05).
+    pub lever_m_per_rad: f64,
+    /// Probe within the plane of these two directions (default none): for `Mixed`, the one
+    /// translation and the one rotation that move, e.g. `("+z", "+rz")`.
+    pub plane: Option<(Direction, Direction)>,
+    /// Springs along the way (a return spring, a bayonet's spring) resist a motion that goes
+    /// on, head-on like a wall: a contact blocks the robot only while it does not advance
+    /// (default `false`).
+    pub springs_along_the_way: bool,
+    /// With `springs_along_the_way`, a contact within this angle of head-on, in rad, blocks
+    /// even while the robot advances (default 0): on a gear lever's lanes, the creep into a
+    /// lane end's spring must stall (0.785, 45°), and a ceiling met at a slant must not.
+    pub blocked_while_advancing_rad: f64,
+    /// A tangent within this angle, in rad, of the plane of the pinned binormal is kept in
+    /// that plane (default 0: off). A gear lever lifted by its return spring while it moves
+    /// along a lane stays in the lane's plane with 0.785 (45°).
+    pub plane_snap_rad: f64,
+    /// Return springs resist the whole way (a gear lever's push-down, a door handle): a start
+    /// that keeps moving against them is a start (default `false`).
+    pub resisted_start: bool,
+    /// The wrist is left compliant and the grasp sets its orientation (default `false`): a
+    /// held handle turns the hand with it, and a wrist held at its start orientation would
+    /// take the handle's torque.
+    pub compliant_wrist: bool,
+}
+
+impl Default for ControllerDef {
+    fn default() -> Self {
+        Self {
+            space: FollowedDef::Translation,
+            lever_m_per_rad: 0.05,
+            plane: None,
+            springs_along_the_way: false,
+            blocked_while_advancing_rad: 0.0,
+            plane_snap_rad: 0.0,
+            resisted_start: false,
+            compliant_wrist: false,
+        }
+    }
+}
+
+impl ControllerDef {
+    fn is_default(&self) -> bool {
+        *self == ControllerDef::default()
+    }
 }
 
 /// A leaf-skill edge a world names (see [`ExploreDef::leaves`]).
@@ -565,6 +645,10 @@ pub struct LeafDef {
 
 fn is_one(n: &usize) -> bool {
     *n == 1
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for ExploreDef {
@@ -591,6 +675,8 @@ impl Default for ExploreDef {
             stop_at_target: false,
             path_tolerance_m: None,
             leaves: Vec::new(),
+            controller: ControllerDef::default(),
+            centre_places: true,
         }
     }
 }

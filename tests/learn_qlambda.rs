@@ -138,6 +138,22 @@ fn graph_with_dead_end_and_loop_learns_the_optimal_walk() {
     assert!(c.median.unwrap() <= 5.0, "{c:?}");
 }
 
+/// The model-based learner (`Planning::ValueIteration`) on the same graph: every run learns
+/// the shortest walk, and its greedy policy, once optimal, does not flip back (the counted
+/// outcomes of an exploratory detour cannot lower the value of the short walk), so that
+/// "optimal and stays so" comes within a few episodes where the paper's reward flips for
+/// tens (the test above).
+#[test]
+fn the_model_based_learner_stays_optimal_on_dead_ends_and_loops() {
+    let model = QLambdaConfig {
+        planning: Planning::ValueIteration,
+        reward: Reward::Constant { goal_reward: 20.0 },
+        ..QLambdaConfig::default()
+    };
+    let c = assert_learns_shortest(|| graph_env(8, &DEAD_END_AND_LOOP, 0, 5), 40, &model);
+    assert!(c.median.unwrap() <= 3.0, "{c:?}");
+}
+
 /// With the paper's reward and constant ε most runs still end optimal, but the policy flips:
 /// convergence ("optimal and stays so") comes late. Pins the behaviour the docs describe.
 #[test]

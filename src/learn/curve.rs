@@ -397,6 +397,18 @@ pub struct ConvergenceSummary {
 impl Runs {
     /// The learning curve of the batch (episode n over every run that has an episode n).
     pub fn curve(&self, band: &BandConfig) -> Result<LearningCurve, ConfigError> {
+        self.curve_where(band, |_, _| true)
+    }
+
+    /// The learning curve over the episodes for which `keep(run index, episode index)` (both
+    /// from 0) holds: episode n's band is over the runs whose episode n is kept, and an
+    /// episode kept in no run is left out. For a curve split by hidden state drawn per
+    /// episode (Simonič 2024, Fig. 9: the door locked or not).
+    pub fn curve_where(
+        &self,
+        band: &BandConfig,
+        keep: impl Fn(usize, usize) -> bool,
+    ) -> Result<LearningCurve, ConfigError> {
         band.validate()?;
         let n = self
             .runs
@@ -407,8 +419,16 @@ impl Runs {
         let mut episodes = Vec::with_capacity(n);
         let mut samples: [Vec<f64>; 3] = Default::default();
         for i in 0..n {
-            let records: Vec<&EpisodeRecord> =
-                self.runs.iter().filter_map(|r| r.episodes.get(i)).collect();
+            let records: Vec<&EpisodeRecord> = self
+                .runs
+                .iter()
+                .enumerate()
+                .filter(|&(r, _)| keep(r, i))
+                .filter_map(|(_, r)| r.episodes.get(i))
+                .collect();
+            if records.is_empty() {
+                continue;
+            }
             for (k, kind) in CostKind::ALL.iter().enumerate() {
                 samples[k].clear();
                 samples[k].extend(records.iter().map(|e| e.cost.get(*kind)));

@@ -318,6 +318,42 @@ mod tests {
         assert_eq!(m.stays_optimal.median, Some(2.5));
     }
 
+    /// Split by a per-episode draw, by hand: run 0 drew (locked, open, open), run 1 (open,
+    /// locked, open). Locked episodes: episode 1 of run 0 (5 edges), episode 2 of run 1 (6);
+    /// open: episode 1 of run 1 (2), episode 2 of run 0 (4), episode 3 of both (2, 3 → 2.5).
+    #[test]
+    fn a_curve_over_the_episodes_of_one_draw() {
+        let runs = Runs {
+            learner: QLambdaConfig::default(),
+            runs: vec![
+                run(&[(5, true), (4, true), (2, true)], &[]),
+                run(&[(2, true), (6, true), (3, true)], &[]),
+            ],
+        };
+        let locked = [[true, false, false], [false, true, false]];
+        let band = BandConfig::default();
+        let l = runs.curve_where(&band, |r, e| locked[r][e]).unwrap();
+        let means: Vec<(u32, f64)> = l
+            .episodes
+            .iter()
+            .map(|e| (e.episode, e.edges.mean))
+            .collect();
+        assert_eq!(means, vec![(1, 5.0), (2, 6.0)]);
+        let o = runs.curve_where(&band, |r, e| !locked[r][e]).unwrap();
+        let means: Vec<(u32, f64)> = o
+            .episodes
+            .iter()
+            .map(|e| (e.episode, e.edges.mean))
+            .collect();
+        assert_eq!(means, vec![(1, 2.0), (2, 4.0), (3, 2.5)]);
+        // Against the open optimum of 2 edges: within 1 edge from episode 1.
+        assert_eq!(episodes_to_mean_optimum(means, 2.0), Some(1));
+        assert_eq!(
+            runs.curve_where(&band, |_, _| false).unwrap().episodes,
+            vec![]
+        );
+    }
+
     #[test]
     fn no_costs_no_greedy_curve() {
         let runs = Runs {

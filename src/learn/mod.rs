@@ -43,6 +43,7 @@ mod env;
 mod error;
 mod graph;
 mod metrics;
+mod model;
 mod output;
 mod qlambda;
 mod robust;
@@ -62,6 +63,7 @@ pub use graph::{Edge, EdgeId, EdgeList, GraphEnv, GraphError, NodeId};
 pub use metrics::{
     episodes_to_mean_optimum, mean_optimum_tolerance, GreedyCurve, GreedyStats, LearningMetrics,
 };
+pub use model::Planning;
 pub use output::{
     curve_csv, curve_with_greedy_csv, plot_bands_svg, plot_svg, runs_csv, BandSeries, PlotConfig,
     PlotSeries, ReferenceLine,

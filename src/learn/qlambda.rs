@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::env::{Environment, StateId, StepCost};
 use super::error::{ConfigError, LearnError};
+use super::model::{ExperienceModel, Planning};
 use super::table::QTable;
 
 /// How the eligibility of a state-action pair grows when it is visited again.
@@ -106,6 +107,9 @@ pub struct QLambdaConfig {
     /// Largest state id + 1 the table accepts, guarding against a sparse id scheme that
     /// would allocate a huge table. Default 1 000 000.
     pub max_states: u32,
+    /// The temporal-difference update of Eq. 13, or value iteration on the counted
+    /// outcomes ([`Planning`]). Default [`Planning::None`] (the paper's).
+    pub planning: Planning,
 }
 
 impl Default for QLambdaConfig {
@@ -121,6 +125,7 @@ impl Default for QLambdaConfig {
             initial_q: 0.0,
             trace_cutoff: 1e-6,
             max_states: 1_000_000,
+            planning: Planning::None,
         }
     }
 }
@@ -445,6 +450,11 @@ impl Traces {
 /// [`EpsilonGreedy::greedy_probability`]; the exploration probability 1 − ε may decay per
 /// episode ([`ExploreDecay`]).
 ///
+/// **Planning.** With [`QLambdaConfig::planning`] = [`Planning::ValueIteration`] the
+/// update above is not made: the learner counts the outcome of every step and, after every
+/// episode, sets the table to the values of the optimality equation on the counted outcome
+/// frequencies (model-based, Dyna-style; see [`Planning`]). The action choice is the same.
+///
 /// **Ties and randomness.** The exploration draw is uniform over all actions of the state
 /// (it may land on a greedy one; then the traces are kept, as Watkins's rule asks). Ties for
 /// the greedy action are broken uniformly by the RNG, so an untrained agent does not always
@@ -483,6 +493,8 @@ pub struct QLambda {
     episodes_done: u32,
     actions_buf: Vec<super::env::ActionId>,
     ties: Vec<usize>,
+    /// The outcomes counted, with [`Planning::ValueIteration`].
+    model: ExperienceModel,
 }
 
 impl QLambda {
@@ -496,6 +508,7 @@ impl QLambda {
             episodes_done: 0,
             actions_buf: Vec::new(),
             ties: Vec::new(),
+            model: ExperienceModel::default(),
         })
     }
 
@@ -568,14 +581,23 @@ impl QLambda {
                 let greedy = next.is_some_and(|n| self.table.value_at(n) == max_next);
                 (c.discount * max_next, next, greedy)
             };
-            let delta = target - self.table.value_at(sa); // TD error of Eq. (13)
-            self.backup(sa, delta, next_is_greedy);
+            match c.planning {
+                Planning::None => {
+                    let delta = target - self.table.value_at(sa); // TD error of Eq. (13)
+                    self.backup(sa, delta, next_is_greedy);
+                }
+                Planning::ValueIteration => self.model.add(s, sa, tr.next, tr.goal_reached),
+            }
             if tr.goal_reached {
                 break EpisodeEnd::Goal;
             }
             s = tr.next;
             slot = next_slot;
         };
+        if c.planning == Planning::ValueIteration {
+            self.model
+                .plan(&mut self.table, c.reward.goal_reward(), c.discount);
+        }
         self.episodes_done = self.episodes_done.saturating_add(1);
         Ok(EpisodeRecord {
             cost,

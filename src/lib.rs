@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod control;
 pub mod dmp;
+pub mod experiment;
 pub mod graph;
 pub mod learn;
 pub mod math;

@@ -213,6 +213,22 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
     assert_eq!(s["discovery"]["kappa"], 1, "{s}");
     assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
     assert_eq!(s["learning"]["final_successes"], 2, "{s}");
+    // The learning episodes split by the lock state drawn in each (Fig. 9): both states
+    // occur, every episode is in one of them, and the unlocked door opens in 2 edges.
+    let split = s["learning"]["by_draw"]
+        .as_array()
+        .expect("split by lock state");
+    assert_eq!(split.len(), 2, "{s}");
+    assert_eq!(split[0]["draw"], false);
+    assert_eq!(split[1]["draw"], true);
+    let n: u64 = split.iter().map(|d| d["episodes"].as_u64().unwrap()).sum();
+    assert_eq!(n, 2 * 15, "{s}");
+    assert!(
+        split.iter().all(|d| d["episodes"].as_u64() > Some(0)),
+        "{s}"
+    );
+    assert_eq!(split[1]["best_edges"], 2, "{s}");
+    assert!(split[0]["best_edges"].as_u64() > Some(2), "{s}");
 }
 
 /// `--judge sure` asks less than the optimum of a world with hidden state: it never judges a

@@ -14,6 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use contex::experiment::{forced_chance, DrawnPlant};
 use contex::graph::{
     place_graph, ExecuteConfig, FlatGridConfig, FlatGridEnv, TaskGraph, TransitionCounts, WorldEnv,
     WorldHash, WorldOracle,
@@ -53,6 +54,10 @@ pub enum Algo {
     QLambda,
     /// One-step Q-learning (λ = 0).
     Q,
+    /// Model-based: the outcomes of every executed edge counted, and after every episode
+    /// the values solved on them by value iteration (`contex::learn::Planning`); ε-greedy
+    /// as Q(λ). Our best learner.
+    Model,
     /// Shortest path (BFS) on the place graph, which ignores hidden state; executed open-loop.
     ShortestPath,
     /// Q(λ) on a grid of the free space without the graph; moves by the impedance controller.
@@ -73,6 +78,7 @@ impl Algo {
         match self {
             Algo::QLambda => "Q(λ)",
             Algo::Q => "Q (λ = 0)",
+            Algo::Model => "value iteration on counted outcomes",
             Algo::ShortestPath => "shortest path",
             Algo::FlatQ => "flat Q(λ) on a grid",
         }
@@ -434,6 +440,11 @@ pub struct LearnOutcome {
     /// (`contex::learn::LearningMetrics`), against the optimum of `optimal_expected_edges`
     /// where there is one, else `optimal_edges` (flat Q-learning: the walk in grid cells).
     pub metrics: Option<LearningMetrics>,
+    /// World mode in a world with one per-episode draw (the door locked or not): the
+    /// executed cost over the episodes of each draw, [no, yes] (Simonič 2024, Fig. 9 splits
+    /// its curves by lock state); `null` elsewhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub by_draw: Option<Vec<DrawSplit>>,
     /// The learning curve.
     #[serde(skip)]
     pub curve: Option<LearningCurve>,
@@ -450,6 +461,65 @@ pub struct LearnOutcome {
     /// Each run's learned table.
     #[serde(skip)]
     pub tables: Vec<contex::learn::QTable>,
+}
+
+/// The executed cost over the episodes of one per-episode draw, and episodes to the
+/// optimum on average on it.
+#[derive(Clone, Debug, Serialize)]
+pub struct DrawSplit {
+    /// The draw: `true` where the world's `Chance` came true (the door unlocked).
+    pub draw: bool,
+    /// Episodes of this draw, over all runs.
+    pub episodes: u32,
+    /// The fewest edges of an episode of this draw that reached the goal, over all runs:
+    /// the optimum of this draw as far as the batch shows it (the learner is not told the
+    /// draw, so no policy can be optimal for each draw apart).
+    pub best_edges: Option<u32>,
+    /// The first episode whose mean executed cost over the runs that drew this is within
+    /// max(1 edge, 10 %) of `best_edges` (`contex::learn::episodes_to_mean_optimum`).
+    pub to_mean_optimum: Option<u32>,
+    /// The curve.
+    #[serde(skip)]
+    pub curve: LearningCurve,
+}
+
+/// The batch split by each run's per-episode `draws` (`draws[r][e]` for run r, episode e);
+/// `None` if nothing was drawn.
+fn split_by_draw(runs: &Runs, draws: &[Vec<bool>], band: &BandConfig) -> Option<Vec<DrawSplit>> {
+    if draws.iter().all(Vec::is_empty) {
+        return None;
+    }
+    let mut out = Vec::new();
+    for draw in [false, true] {
+        let keep = |r: usize, e: usize| draws.get(r).and_then(|d| d.get(e)) == Some(&draw);
+        let curve = runs.curve_where(band, keep).ok()?;
+        let mut episodes = 0u32;
+        let mut best: Option<u32> = None;
+        for (r, run) in runs.runs.iter().enumerate() {
+            for (e, ep) in run.episodes.iter().enumerate() {
+                if keep(r, e) {
+                    episodes += 1;
+                    if ep.goal_reached() {
+                        best = Some(best.map_or(ep.cost.edges, |b| b.min(ep.cost.edges)));
+                    }
+                }
+            }
+        }
+        let to_mean_optimum = best.and_then(|b| {
+            contex::learn::episodes_to_mean_optimum(
+                curve.episodes.iter().map(|e| (e.episode, e.edges.mean)),
+                f64::from(b),
+            )
+        });
+        out.push(DrawSplit {
+            draw,
+            episodes,
+            best_edges: best,
+            to_mean_optimum,
+            curve,
+        });
+    }
+    Some(out)
 }
 
 /// A walk several runs share.
@@ -523,6 +593,7 @@ impl LearnOutcome {
             walks: Vec::new(),
             common_walk: None,
             metrics: None,
+            by_draw: None,
             curve: None,
             greedy_curve: None,
             runs_record: None,
@@ -569,6 +640,10 @@ impl LearnerArgs {
         let p = self;
         let base = match algo {
             Algo::Q => QLambdaConfig::q_learning(),
+            Algo::Model => QLambdaConfig {
+                planning: contex::learn::Planning::ValueIteration,
+                ..QLambdaConfig::default()
+            },
             _ => QLambdaConfig::default(),
         };
         let mut c = QLambdaConfig {
@@ -701,34 +776,6 @@ pub fn q_table_csv(graph: &TaskGraph, tables: &[QTable], task: Option<&SequenceG
         }
     }
     out
-}
-
-/// `world` with every per-episode draw (`Chance(p)` in a gate) forced to `p` = 0 or 1, if
-/// it has any: the door locked in every episode, or unlocked in every episode. For reports
-/// only (the learner never sees which): "one policy whether it was locked or not" is checked
-/// by executing the learned policy in both.
-pub fn forced_chance(world: &WorldDef, value: bool) -> Option<WorldDef> {
-    use contex::world::schema::ConditionDef;
-    fn force(c: &mut ConditionDef, p: f64) -> bool {
-        match c {
-            ConditionDef::Chance(x) => {
-                *x = p;
-                true
-            }
-            ConditionDef::Ever(c) | ConditionDef::Not(c) => force(c, p),
-            ConditionDef::Any(cs) | ConditionDef::All(cs) => {
-                cs.iter_mut().fold(false, |acc, c| force(c, p) | acc)
-            }
-            _ => false,
-        }
-    }
-    let mut w = world.clone();
-    let p = if value { 1.0 } else { 0.0 };
-    let found = w
-        .gates
-        .iter_mut()
-        .fold(false, |acc, g| force(&mut g.open_when, p) | acc);
-    found.then_some(w)
 }
 
 /// Successes of each table's greedy policy executed once in `world` with its per-episode
@@ -928,7 +975,7 @@ fn learn_single(
             }
             outcome.robot_time_s = Band::of(&times, &band);
         }
-        Algo::QLambda | Algo::Q => match (plan.mode, world) {
+        Algo::QLambda | Algo::Q | Algo::Model => match (plan.mode, world) {
             (Mode::Graph, _) => {
                 let (runs, mut envs) = run_many_observed(
                     &learner,
@@ -981,7 +1028,7 @@ fn learn_single(
                     |r| {
                         Ok(WorldEnv::new(
                             graph.clone(),
-                            TappedPlant::new(Sim::new(w, sim_seed(seed, r.0)), tap.clone()),
+                            TappedPlant::new(DrawnPlant::new(w, sim_seed(seed, r.0)), tap.clone()),
                             exec.clone(),
                         ))
                     },
@@ -991,6 +1038,11 @@ fn learn_single(
                 )
                 .map_err(stopped)?;
                 finish(&mut outcome, &runs, &band);
+                let draws: Vec<Vec<bool>> = envs
+                    .iter()
+                    .map(|e| e.plant().inner().draws().to_vec())
+                    .collect();
+                outcome.by_draw = split_by_draw(&runs, &draws, &band);
                 if let Some((first, rest)) = envs.split_first() {
                     let mut all = first.outcome_model();
                     for env in rest {
@@ -1125,7 +1177,7 @@ fn learn_sequence(
             }
             outcome.robot_time_s = Band::of(&times, &band);
         }
-        (Algo::QLambda | Algo::Q, Mode::Graph) => {
+        (Algo::QLambda | Algo::Q | Algo::Model, Mode::Graph) => {
             let (runs, _) = run_many_observed(
                 &learner,
                 &runs_cfg,
@@ -1141,7 +1193,7 @@ fn learn_sequence(
                 record_report(&mut outcome, r, walk);
             }
         }
-        (Algo::QLambda | Algo::Q, Mode::World) => {
+        (Algo::QLambda | Algo::Q | Algo::Model, Mode::World) => {
             let (runs, mut envs) = run_many_observed(
                 &learner,
                 &runs_cfg,

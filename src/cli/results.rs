@@ -15,8 +15,8 @@ use contex::world::resolve_world;
 use contex::world::schema::WorldDef;
 
 use super::learn::{
-    learn, successes_by_draw, Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode,
-    RewardArg, SequenceGoals,
+    learn, successes_by_draw, Algo, DrawSplit, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs,
+    Mode, RewardArg, SequenceGoals,
 };
 use super::output::print;
 use super::progress;
@@ -73,7 +73,7 @@ struct Experiment {
 
 const MAZE_NOTE: &str = "The paper's learner here is plain Q-learning (Eq. 13) with the reward 20/k, and the paper's \"five or fewer episodes on average\" is read off the mean curve of Fig. 7: the first column of the table is that reading. With 20/k and α = 0.9 the greedy policy keeps flipping between episodes after it has found the optimum: a long exploratory episode pays little at the goal and pulls the values near the goal down (the reward depends on the whole episode, so it is not Markov). \"Optimal and stays so\" is therefore reached late or never with the paper's settings; with a constant reward of 20, γ alone preferring short walks, the greedy policy stays optimal after the first successful episode. The row *ε read literally* explores with probability 0.8, as Eq. 12 written with ε = 0.8 as the exploration probability would: its executed cost stays far above the optimum, which is why we read ε as the greedy probability.";
 const LOCKED_NOTE: &str = "The shortest path on the place graph (which sees passages, not the key) plans through the locked exit and fails in every run; Q(λ) over κ = 1 states learns the detour past the key. The acceptance bar is ≥ 95 % of runs. With the constant reward it is met (80 of 80 runs over seeds 0–3 in the tests; the row *ours*). With Q(λ) and the paper's reward 20/k it is not: 71 of 80 runs over seeds 0–3 (`locked_maze_with_the_paper_reward_succeeds_in_most_runs`). The failing greedy policies loop, e.g. from the state (J6, previous node the key) back to the key, or from the first junction back to the start. Their tables show why: 20/k depends on the whole episode, and with α = 0.9 the value of the way out is overwritten by the little that the last, long exploratory episode paid, while the action that loops back keeps γ² times an older, higher value. The Markov constant reward has no such whipsaw; a smaller α averages it out (`--alpha 0.5`: 77 of 80). Flat Q(λ) cannot succeed: a grid cell has no memory of the key, and the walk must pass the junction cell twice with different moves. The built-in world's barrier sits 15 mm past the junction J6, inside the corridor, so that a blocked push makes no node of its own and the hidden state stays within κ = 1. The discovered κ = 1 graph's shortest walk (4 edges) ends with J6 → exit from the state (J6, previous node below it), a transition discovery recorded after it had visited the key three nodes earlier, beyond κ = 1: in the world that edge stops at the closed barrier, at no node (the *missed* transitions below), so no policy can take it. World-mode learners are therefore measured against the best policy over the outcomes actually executed (6 edges: past the key), not against the recorded graph; graph-mode learners, which only see the recorded transitions, learn the 4-edge walk and fail in the world.";
-const DOOR_NOTE: &str = "One learned policy opens the door whether it was locked or not: every run's greedy policy is executed once more with the lock forced engaged and forced disengaged (the lines below). A press against the locked door leaves the handle at rest and the robot is recognised at the start node again; the world environment gives that the state *blocked at the start* (in Eq. 10 the start has no previous node, so \"at rest after a press that did not move\" is history the start state lacks), from which the learner goes on to lift the handle. Two policies work in both cases: lift, rest, press, pull (4 edges), and press, then lift where the press failed (2 or 5 edges, 3.5 on average with the lock engaged in half of the episodes); the second is optimal on average, the first in the worst case. Fig. 9's caption says the paper's learner rejects the lift-first policy, that is, it learns the policy that is optimal on average: what the default `--judge optimal` asks. With the paper's reward and α = 0.9 the greedy policy flips between the two (a pull after a lucky press pays 20/2, a lift-first walk 20/4), so few runs stay optimal by that definition although all of them open the door. The row *judged: sure to reach the goal* (`--judge sure`) asks less, a greedy policy that opens the door whatever the outcomes seen; learning is the same, only the verdict differs. Fig. 9 counts states visited, one more than the edges counted here: that moves the curves and the optimum alike and changes no measure (the tolerance is one edge for optima below 10). Its curves are split by lock state; ours are one curve over episodes in which the lock is drawn at random. Graph-mode learners see only the recorded transitions, where the press always works, and learn press-pull, which fails when the door is locked. The latch of the built-in door releases at −0.4 rad, below the −0.5 rad the 7 N probe holds the handle at against its spring, so that a replayed pull opens the leaf from any press.";
+const DOOR_NOTE: &str = "One learned policy opens the door whether it was locked or not: every run's greedy policy is executed once more with the lock forced engaged and forced disengaged (the lines below). A press against the locked door leaves the handle at rest and the robot is recognised at the start node again; the world environment gives that the state *blocked at the start* (in Eq. 10 the start has no previous node, so \"at rest after a press that did not move\" is history the start state lacks), from which the learner goes on to lift the handle. Two policies work in both cases: lift, rest, press, pull (4 edges), and press, then lift where the press failed (2 or 5 edges, 3.5 on average with the lock engaged in half of the episodes); the second is optimal on average, the first in the worst case. Fig. 9's caption says the paper's learner rejects the lift-first policy, that is, it learns the policy that is optimal on average: what the default `--judge optimal` asks. With the paper's reward and α = 0.9 the greedy policy flips between the two (a pull after a lucky press pays 20/2, a lift-first walk 20/4), so few runs stay optimal by that definition although all of them open the door. The row *judged: sure to reach the goal* (`--judge sure`) asks less, a greedy policy that opens the door whatever the outcomes seen; learning is the same, only the verdict differs. Fig. 9 counts states visited, one more than the edges counted here: that moves the curves and the optimum alike and changes no measure (the tolerance is one edge for optima below 10). Its curves are split by lock state, and so are ours (the lines *split by the lock state* below): the lock is drawn per episode outside the simulator (`contex::experiment::DrawnPlant`, with the world's probability), so a report can tell the episodes apart while the learner cannot. Each lock state's measure is taken against the shortest executed episode of that state over all runs, since no policy can be optimal for each state apart. The goal is the leaf opened to 1 rad (57°, the world file's `goal`), not yet the paper's 20°. Graph-mode learners see only the recorded transitions, where the press always works, and learn press-pull, which fails when the door is locked. The latch of the built-in door releases at −0.4 rad, below the −0.5 rad the 7 N probe holds the handle at against its spring, so that a replayed pull opens the leaf from any press.";
 const GEARBOX_NOTE: &str = "The task is the shift sequence 1 → 2 → 3 → 4 → 5 from neutral (the world file's task `shift-up`; its goals are regions around each gear's end of lane, checked on the pose of the node reached), not yet the paper's Sec. 4.3 (start in 3rd gear, learn the transitions 2 → 3 and 3 → 4 that discovery did not record, any gear from any position): the paper's \"6 to 7 cycles\" measures that task, so the numbers below are not comparable with it. The learner works over states (node, next goal), so the neutral lanes get one Q row per stage of the sequence, and is rewarded once, on engaging 5th gear after the other four. With the reward 20/k a walk of 12 edges pays 1.7 at best and exploratory episodes of up to 200 steps pay almost nothing, so the greedy policy settles late, while a constant reward settles within a few episodes. With 20 % random choices an executed episode of the 12-edge walk takes about 15 edges on average, beyond the 10 % tolerance: only the greedy walk's cost can reach the optimum on average. Every gearbox edge arrives where the graph says, also those behind the push-down: discovery finds reverse there, which the shift sequence does not use but the learner must explore.";
 
 const BAYONET_NOTE: &str = "The licence-plate light: push the lamp in 8 mm against its spring, turn it by 0.6 rad, and let the spring seat it 4 mm back in the locking notch; pushing on past the turn junction reaches a dead end. Discovery follows the (z, rotation about z) slot with its probe in that plane and rotational gains scaled to the lamp's 0.03 m lever (the paper's 60 Nm/rad would be stiffer than the walls there), and finds the five places of the mechanism and its eight transitions.";
@@ -111,7 +111,7 @@ const EXPERIMENTS: [Experiment; 5] = [
         flat: false,
         world_batch: None,
         note: DOOR_NOTE,
-        gap: Some("door: curves split by lock state, the goal at a 20° opening"),
+        gap: Some("door: the goal at a 20° opening (ours: 1 rad)"),
         task: None,
         sure_row: true,
     },
@@ -267,6 +267,28 @@ fn row(label: &str, o: &LearnOutcome) -> String {
     )
 }
 
+/// The executed cost split by the per-episode draw, in words.
+fn draw_line(split: &[DrawSplit]) -> String {
+    let part = |d: &DrawSplit| {
+        let name = if d.draw { "unlocked" } else { "locked" };
+        let last = d
+            .curve
+            .episodes
+            .last()
+            .map_or("—".into(), |e| format!("{:.1}", e.edges.mean));
+        format!(
+            "{name} in {} episodes, shortest {} edges, mean within max(1, 10 %) of it from episode {}, mean in the last episode of that state {last}",
+            d.episodes,
+            d.best_edges.map_or("—".into(), |b| b.to_string()),
+            d.to_mean_optimum.map_or("∞".into(), |n| n.to_string()),
+        )
+    };
+    format!(
+        "split by the lock state drawn per episode (Fig. 9): {}",
+        split.iter().map(part).collect::<Vec<_>>().join("; ")
+    )
+}
+
 /// The learner's settings in words, for a row label.
 fn setting(algo: Algo, reward: RewardArg) -> String {
     let reward = match reward {
@@ -320,10 +342,16 @@ fn jobs_of(i: usize, x: &Experiment, a: &ResultsArgs, task: Option<&SequenceGoal
         ));
     }
     v.push(job(
-        format!("**ours**: {}, world mode", setting(Algo::QLambda, cst)),
+        format!("**ours**: {}, world mode", setting(Algo::Model, cst)),
         Role::Ours,
-        plan(Mode::World, Algo::QLambda, cst, opt, default),
+        plan(Mode::World, Algo::Model, cst, opt, default),
         true,
+    ));
+    v.push(job(
+        format!("{}, world mode", setting(Algo::QLambda, cst)),
+        Role::Other,
+        plan(Mode::World, Algo::QLambda, cst, opt, default),
+        false,
     ));
     if x.sure_row {
         v.push(job(
@@ -369,9 +397,9 @@ fn jobs_of(i: usize, x: &Experiment, a: &ResultsArgs, task: Option<&SequenceGoal
         true,
     ));
     v.push(job(
-        format!("ours: {}, graph mode", setting(Algo::QLambda, cst)),
+        format!("ours: {}, graph mode", setting(Algo::Model, cst)),
         Role::Other,
-        plan(Mode::Graph, Algo::QLambda, cst, opt, default),
+        plan(Mode::Graph, Algo::Model, cst, opt, default),
         false,
     ));
     if x.flat {
@@ -422,7 +450,7 @@ const COLUMNS: &str = "**Measures** (`contex::learn::LearningMetrics` and the fu
 
 *Optimal* means: in graph mode, as short as the discovered graph's shortest walk; in world mode, sure to reach the goal and as short on average as the best policy over the outcome frequencies executed in the world (the recorded transitions plus every transition executed; a stochastic shortest-path problem, `learn::OutcomeModel`), because hidden state can send an edge elsewhere than discovery saw it go. Without hidden state both are the same walk. *Success*: runs whose greedy policy, executed once more in the world after learning, reaches the goal. *Robot time*: simulated seconds of robot motion until \"optimal and stays so\", and over all learning episodes, mean [15th–85th percentile].
 
-**Learners.** *paper*: the learner and settings of Simonič 2024 for that experiment — plain Q-learning (Eq. 13, λ = 0) for the maze, the gearbox and the plate, Q with eligibility traces for the door (Q(λ), λ = 0.9 with replacing traces: the paper gives no λ) — with α = 0.9, γ = 0.92, ε = 0.8 and the reward 20/k after k steps. *ours*: Q(λ) with a constant reward of 20 on reaching the goal, γ alone preferring short walks (a Markov reward: 20/k depends on the whole episode). ε of Eq. 12 is read as the probability of the greedy action (`learn::QLambda`, *ε*, says why); the maze shows the literal reading (greedy probability 0.2, `--epsilon 0.2`) once. *World mode*: every chosen edge is executed by replaying its CDMP through the impedance controller and the node reached is recognised from the measured pose and the κ history; *graph mode*: the discovered graph's recorded transitions. *Flat Q(λ)*: Q(λ) on a 5 cm grid of the measured position, moves of one cell by the impedance controller, no graph (its optimum is the discovered graph's shortest walk in cells).";
+**Learners.** *paper*: the learner and settings of Simonič 2024 for that experiment — plain Q-learning (Eq. 13, λ = 0) for the maze, the gearbox and the plate, Q with eligibility traces for the door (Q(λ), λ = 0.9 with replacing traces: the paper gives no λ) — with α = 0.9, γ = 0.92, ε = 0.8 and the reward 20/k after k steps. *ours*: model-based, `--algo model` (`contex::learn::Planning::ValueIteration`): the outcomes of every executed edge are counted, and after every episode the values are solved on the counted outcome frequencies by value iteration (Dyna-style certainty equivalence; Sutton & Barto 2018, Eq. 3.20), with a constant reward of 20 on reaching the goal and γ alone preferring short walks (a Markov reward: 20/k depends on the whole episode, so a model cannot hold it), ε-greedy as the paper's. It learns only from what it executed (the discovered graph's recorded transitions are not given to it); one unlucky episode moves a value by 1/n of the outcomes seen instead of by α = 0.9. Q(λ) with the constant reward is shown beside it. ε of Eq. 12 is read as the probability of the greedy action (`learn::QLambda`, *ε*, says why); the maze shows the literal reading (greedy probability 0.2, `--epsilon 0.2`) once. *World mode*: every chosen edge is executed by replaying its CDMP through the impedance controller and the node reached is recognised from the measured pose and the κ history; *graph mode*: the discovered graph's recorded transitions. *Flat Q(λ)*: Q(λ) on a 5 cm grid of the measured position, moves of one cell by the impedance controller, no graph (its optimum is the discovered graph's shortest walk in cells).";
 
 pub fn run(a: ResultsArgs) -> Result<()> {
     let wall = Instant::now();
@@ -613,6 +641,11 @@ of {e} episodes each per row.\n\n{COLUMNS}\n",
                         o.walks.len(),
                         super::learn::walk_line(&c.walk)
                     );
+                }
+            }
+            if let Some(split) = &o.by_draw {
+                if j.role != Role::Other {
+                    let _ = writeln!(notes, "{}: {}.\n", j.label, draw_line(split));
                 }
             }
             if let Some([never, always]) = d.by_draw {

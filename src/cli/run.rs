@@ -48,6 +48,10 @@ pub struct RunArgs {
     /// The goal reward.
     #[arg(long, value_enum, default_value = "inverse-steps")]
     reward: RewardArg,
+    /// The learner: `q-lambda`, `q` (the paper's Eq. 13 alone) or `model` (value iteration
+    /// on the counted outcomes); the baselines are `contex learn`'s.
+    #[arg(long, value_enum, default_value = "q-lambda")]
+    algo: Algo,
     /// Learn a task of the world file (`tasks`: goals to reach in order, e.g. the gearbox's
     /// `shift-up`) instead of reaching the world's goal.
     #[arg(long, value_name = "NAME")]
@@ -137,7 +141,12 @@ fn explore_within(
 
 pub fn run(a: RunArgs) -> Result<()> {
     check_counts(a.runs, a.episodes)?;
-    a.learner.config(Algo::QLambda, a.reward)?;
+    if matches!(a.algo, Algo::ShortestPath | Algo::FlatQ) {
+        anyhow::bail!(
+            "--algo: `contex run` learns with q-lambda, q or model; run the baselines with `contex learn GRAPH --mode world --algo ...`"
+        );
+    }
+    a.learner.config(a.algo, a.reward)?;
     let (world, _origin) = resolve_world(&a.world)?;
     // One budget over discovery and learning: a discovery's and every episode's worth.
     let mut budget = a
@@ -181,7 +190,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         .transpose()?;
     let plan = LearnPlan {
         mode: a.mode,
-        algo: Algo::QLambda,
+        algo: a.algo,
         runs: a.runs,
         episodes: a.episodes,
         seed: a.seed,

@@ -85,6 +85,9 @@ const MAX_SWEEPS: usize = 100_000;
 /// Tie-breaking offset per position in a state's row.
 const TIE_STEP: f64 = 1e-9;
 
+/// The counted outcomes of one pair: (next state, task complete, times seen).
+type Outcomes = Vec<(StateId, bool, f64)>;
+
 /// The outcomes counted so far: (slot, next state, task complete) → times seen, and the
 /// state of every slot counted.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -107,7 +110,7 @@ impl ExperienceModel {
     /// value.
     pub(crate) fn plan(&self, table_mut: &mut QTable, goal_reward: f64, discount: f64) {
         // Per slot: its outcomes as (next, goal, count), and the count total.
-        let mut pairs: Vec<(usize, Vec<(StateId, bool, f64)>, f64)> = Vec::new();
+        let mut pairs: Vec<(usize, Outcomes, f64)> = Vec::new();
         for (&(slot, next, goal), &c) in &self.outcomes {
             let c = f64::from(c);
             match pairs.last_mut() {

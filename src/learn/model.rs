@@ -239,9 +239,11 @@ mod tests {
         let qa = t.q(StateId(0), ActionId(0)).unwrap();
         assert!((qa - 0.92 * 3.0).abs() < 1e-8, "{qa}");
         assert_eq!(t.q(StateId(0), ActionId(1)), Some(3.0));
-        // Without b's value the loop is worth nothing.
+        // Without b's value the loop is worth nothing: value iteration stops once no value
+        // moves by more than TOLERANCE, within TOLERANCE · γ / (1 − γ) of the fixed point.
         t.values_mut()[1] = 0.0;
         m.plan(&mut t, 20.0, 0.92);
-        assert!(t.q(StateId(0), ActionId(0)).unwrap().abs() < 1e-8);
+        let qa = t.q(StateId(0), ActionId(0)).unwrap();
+        assert!(qa.abs() <= TOLERANCE * 0.92 / (1.0 - 0.92), "{qa}");
     }
 }

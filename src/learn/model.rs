@@ -25,9 +25,11 @@
 //! ([`Reward::goal_reward`](super::Reward::goal_reward)): 20/k is no function of (s, a, s'),
 //! so a model cannot hold it; γ prefers short walks.
 //!
-//! Equal values are broken towards the action listed first by the environment, by a
+//! Equal positive values are broken towards the action listed first by the environment, by a
 //! 1e-9 · (position in the row) offset written into the table, so that the greedy policy is
-//! one policy (an oracle stops a greedy walk at a tie).
+//! one policy (an oracle stops a greedy walk at a tie). A pair worth nothing (it has never
+//! led towards the goal) gets no offset: it ties with the pairs never tried, and ε-greedy
+//! choice breaks that tie at random, so exploration goes on.
 //!
 //! ```
 //! use contex::learn::{Edge, EdgeList, GraphEnv, NodeId, Planning, QLambda, QLambdaConfig, Reward};
@@ -135,7 +137,9 @@ impl ExperienceModel {
             TIE_STEP * (slot - start) as f64
         };
         for (slot, _, _) in &pairs {
-            v[*slot] += offset(*slot);
+            if v[*slot] > 0.0 {
+                v[*slot] += offset(*slot);
+            }
         }
         let max_q = |v: &[f64], s: StateId| {
             v[table.slots(s)]
@@ -166,7 +170,14 @@ impl ExperienceModel {
         let offsets: Vec<(usize, f64)> = pairs.iter().map(|(s, _, _)| (*s, offset(*s))).collect();
         let values = table_mut.values_mut();
         for (slot, off) in offsets {
-            values[slot] = v[slot] - off;
+            // A pair that never led towards the goal keeps its value untouched: equal to the
+            // pairs never tried, so that ε-greedy choice breaks that tie at random and keeps
+            // exploring instead of always taking the first action listed.
+            values[slot] = if v[slot] > 0.0 {
+                v[slot] - off
+            } else {
+                v[slot]
+            };
         }
     }
 }

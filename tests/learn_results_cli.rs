@@ -39,12 +39,48 @@ fn results_are_the_same_bytes_at_any_number_of_jobs() {
         "{doc}"
     );
     assert!(
-        doc.contains("**ours**: Q(λ), constant reward 20, world mode"),
+        doc.contains(
+            "**ours**: value iteration on counted outcomes, constant reward 20, world mode"
+        ),
+        "{doc}"
+    );
+    assert!(
+        doc.contains("| Q(λ), constant reward 20, world mode |"),
         "{doc}"
     );
     // The wall time is on stderr, never in the document.
     assert!(!doc.contains("wall time"), "{doc}");
     assert!(stderr(&one).contains("wall time"), "{}", stderr(&one));
+}
+
+/// The door's lock is drawn per episode outside the simulator (`experiment::DrawnPlant`,
+/// an RNG of its own per run) and the document splits the learning episodes by it: those
+/// lines too must not depend on the number of threads.
+#[test]
+fn door_results_split_by_lock_state_are_the_same_bytes_at_any_number_of_jobs() {
+    let args = |jobs: &'static str| {
+        [
+            "results",
+            "--only",
+            "door",
+            "--runs",
+            "2",
+            "--episodes",
+            "3",
+            "--jobs",
+            jobs,
+        ]
+    };
+    let one = contex(&args("1"));
+    assert!(one.status.success(), "{}", stderr(&one));
+    let two = contex(&args("2"));
+    assert!(two.status.success(), "{}", stderr(&two));
+    assert_eq!(stdout(&one), stdout(&two));
+    let doc = stdout(&one);
+    assert!(
+        doc.contains("split by the lock state drawn per episode (Fig. 9): locked in "),
+        "{doc}"
+    );
 }
 
 #[test]

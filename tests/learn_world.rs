@@ -347,6 +347,16 @@ fn learner_parameters_from_the_command_line_are_used_and_checked() {
         assert!(err.starts_with(&format!("contex: {flag} ")), "{err}");
         assert!(!csv.exists(), "{flag} {value} wrote a curve");
     }
+    // The model-based learner holds a reward per transition, which 20/k is not: refused in
+    // one line rather than silently learning with another reward than the one reported.
+    let out = contex(&["learn", g, "--algo", "model"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("contex: --algo model: the reward must be --reward constant"),
+        "{err}"
+    );
 }
 
 /// `--q-table`: every run's table, one row per (state, action); each state has a greedy

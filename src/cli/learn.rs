@@ -56,7 +56,8 @@ pub enum Algo {
     Q,
     /// Model-based: the outcomes of every executed edge counted, and after every episode
     /// the values solved on them by value iteration (`contex::learn::Planning`); ε-greedy
-    /// as Q(λ). Our best learner.
+    /// as Q(λ), α and λ unused. Our best learner. Needs `--reward constant`: a model holds
+    /// a reward per transition, and 20/k depends on the whole episode.
     Model,
     /// Shortest path (BFS) on the place graph, which ignores hidden state; executed open-loop.
     ShortestPath,
@@ -638,6 +639,13 @@ impl LearnerArgs {
     /// command-line flag of a value out of range.
     pub fn config(self, algo: Algo, reward: RewardArg) -> Result<QLambdaConfig> {
         let p = self;
+        if algo == Algo::Model && reward == RewardArg::InverseSteps {
+            bail!(
+                "--algo model: the reward must be --reward constant (the model values reaching \
+                 the goal at 20 per transition; 20/k after k steps depends on the whole episode, \
+                 which no model of single transitions holds)"
+            );
+        }
         let base = match algo {
             Algo::Q => QLambdaConfig::q_learning(),
             Algo::Model => QLambdaConfig {
@@ -1396,11 +1404,19 @@ pub fn summary_text(o: &LearnOutcome) -> String {
             RewardArg::InverseSteps => "20/k",
             RewardArg::Constant => "20",
         };
-        let _ = writeln!(
-            s,
-            "  α = {}, γ = {}, λ = {}, ε = {} (greedy), reward {reward}, at most {} steps per episode",
-            l.alpha, l.gamma, l.lambda, l.epsilon, l.max_steps
-        );
+        if o.algo == Algo::Model {
+            let _ = writeln!(
+                s,
+                "  γ = {}, ε = {} (greedy), reward {reward}, at most {} steps per episode (α and λ unused)",
+                l.gamma, l.epsilon, l.max_steps
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "  α = {}, γ = {}, λ = {}, ε = {} (greedy), reward {reward}, at most {} steps per episode",
+                l.alpha, l.gamma, l.lambda, l.epsilon, l.max_steps
+            );
+        }
     }
     if let Some(e) = o.optimal_expected_edges {
         let _ = writeln!(

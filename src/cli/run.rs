@@ -283,11 +283,17 @@ pub fn run(a: RunArgs) -> Result<()> {
         };
         let title = match &a.task {
             Some(t) => format!(
-                "{}, task {t}: Q(λ), {} mode{reward}",
+                "{}, task {t}: {}, {} mode{reward}",
                 world.name,
+                a.algo.label(),
                 a.mode.label()
             ),
-            None => format!("{}: Q(λ), {} mode{reward}", world.name, a.mode.label()),
+            None => format!(
+                "{}: {}, {} mode{reward}",
+                world.name,
+                a.algo.label(),
+                a.mode.label()
+            ),
         };
         // The walk run 0's policy took in the final execution, drawn bold in the picture.
         let walk: Vec<EdgeId> = summary.execution.edges.iter().map(|&e| EdgeId(e)).collect();

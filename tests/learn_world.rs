@@ -214,7 +214,7 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
     assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
     assert_eq!(s["learning"]["final_successes"], 2, "{s}");
     // The learning episodes split by the lock state drawn in each (Fig. 9): both states
-    // occur, every episode is in one of them, and the unlocked door opens in 2 edges.
+    // occur and every episode is in one of them.
     let split = s["learning"]["by_draw"]
         .as_array()
         .expect("split by lock state");
@@ -227,8 +227,13 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
         split.iter().all(|d| d["episodes"].as_u64() > Some(0)),
         "{s}"
     );
-    assert_eq!(split[1]["best_edges"], 2, "{s}");
-    assert!(split[0]["best_edges"].as_u64() > Some(2), "{s}");
+    // No locked episode opens the door in fewer than the 4 edges of lift, rest, press,
+    // pull (a press fails against the lock), and whatever works locked works unlocked. That
+    // an unlocked episode opens it in 2 (press, pull) depends on a run exploring the press
+    // first, which 2 runs of a seed need not do.
+    let best = |d: usize| split[d]["best_edges"].as_u64().expect("a shortest episode");
+    assert!(best(0) >= 4, "{s}");
+    assert!((2..=best(0)).contains(&best(1)), "{s}");
 }
 
 /// `--judge sure` asks less than the optimum of a world with hidden state: it never judges a

@@ -144,6 +144,8 @@ fn run_reports_the_measures_and_the_outcome_over_all_runs() {
         .count() as u64;
     assert_eq!(l["final_successes"].as_u64(), Some(successes));
 
+    // The bayonet draws nothing per episode: no curve split by a draw.
+    assert!(!dir.join("curve-by-draw.svg").exists());
     let curve = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
     let header = curve.lines().next().unwrap();
     assert!(

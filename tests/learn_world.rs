@@ -234,6 +234,24 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
     let best = |d: usize| split[d]["best_edges"].as_u64().expect("a shortest episode");
     assert!(best(0) >= 4, "{s}");
     assert!((2..=best(0)).contains(&best(1)), "{s}");
+    // … and so do the curve files: one band per lock state, episode by episode.
+    let csv = std::fs::read_to_string(out.join("curve-by-draw.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("draw,episode,edges_mean,"),
+        "{csv}"
+    );
+    let rows: Vec<&str> = lines.collect();
+    for draw in ["false,", "true,"] {
+        let n = rows.iter().filter(|l| l.starts_with(draw)).count();
+        assert!((1..=15).contains(&n), "{draw} {n}: {csv}");
+    }
+    let svg = std::fs::read_to_string(out.join("curve-by-draw.svg")).unwrap();
+    assert!(svg.contains("drawn off (the door locked)"), "{svg}");
+    assert!(svg.contains("drawn on (the door unlocked)"), "{svg}");
 }
 
 /// `--judge sure` asks less than the optimum of a world with hidden state: it never judges a

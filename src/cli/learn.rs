@@ -1359,6 +1359,94 @@ pub fn plot(outcome: &LearnOutcome, title: &str) -> Option<String> {
     ))
 }
 
+/// The name of a per-episode draw in legends: the door's lock is the one built-in draw
+/// (its `Chance` true where the lock is disengaged).
+fn draw_name(draw: bool) -> &'static str {
+    if draw {
+        "drawn on (the door unlocked)"
+    } else {
+        "drawn off (the door locked)"
+    }
+}
+
+/// The executed cost split by the per-episode draw (Simonič 2024, Fig. 9, splits the door's
+/// curves by lock state): one band per draw, each over the runs that drew it in that
+/// episode, with the shortest episode of that draw as its reference line; `None` for a
+/// batch without a draw.
+pub fn plot_by_draw(outcome: &LearnOutcome, title: &str) -> Option<String> {
+    let split = outcome.by_draw.as_ref()?;
+    let labels: Vec<String> = split
+        .iter()
+        .map(|d| format!("{}, executed", draw_name(d.draw)))
+        .collect();
+    let points: Vec<Vec<(u32, Band)>> = split
+        .iter()
+        .map(|d| {
+            d.curve
+                .episodes
+                .iter()
+                .map(|e| (e.episode, e.edges))
+                .collect()
+        })
+        .collect();
+    let series: Vec<BandSeries> = split
+        .iter()
+        .zip(&labels)
+        .zip(&points)
+        .map(|((d, label), points)| BandSeries {
+            label,
+            band: d.curve.band,
+            points,
+        })
+        .collect();
+    let ref_labels: Vec<String> = split
+        .iter()
+        .map(|d| format!("shortest episode {}", draw_name(d.draw)))
+        .collect();
+    let refs: Vec<ReferenceLine> = split
+        .iter()
+        .zip(&ref_labels)
+        .filter_map(|(d, label)| {
+            d.best_edges.map(|b| ReferenceLine {
+                label,
+                value: f64::from(b),
+            })
+        })
+        .collect();
+    Some(plot_bands_svg(
+        &series,
+        &refs,
+        &PlotConfig {
+            title: title.to_string(),
+            cost: CostKind::Edges,
+            y_label: Some("edges per episode".into()),
+            ..PlotConfig::default()
+        },
+    ))
+}
+
+/// The curve of each per-episode draw as CSV: a `draw` column (`false`: the world's
+/// `Chance` came false, the door locked), then the columns of `contex::learn::curve_csv`.
+/// Empty for a batch without a draw.
+pub fn curve_by_draw_csv(outcome: &LearnOutcome) -> String {
+    let mut out = String::new();
+    for (i, d) in outcome.by_draw.iter().flatten().enumerate() {
+        let csv = contex::learn::curve_csv(&d.curve);
+        for (k, line) in csv.lines().enumerate() {
+            match k {
+                0 if i == 0 => {
+                    let _ = writeln!(out, "draw,{line}");
+                }
+                0 => {}
+                _ => {
+                    let _ = writeln!(out, "{},{line}", d.draw);
+                }
+            }
+        }
+    }
+    out
+}
+
 fn fmt_band(b: &Option<Band>, unit: &str) -> String {
     match b {
         Some(b) => format!(

@@ -19,9 +19,10 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 use super::budget::{tour_s, Budget, BudgetArgs, LearningStopped, Metered, TOURS_PER_RUN};
 use super::explore::{discovery_config_for, discovery_failed, keep_partial};
 use super::learn::{
-    check_counts, execute_policy, keep_stopped, learn_observed, learning_budget_s, plot,
-    q_table_csv, successes_by_draw, summary_text, walk_line, Algo, JudgeArg, LearnOutcome,
-    LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
+    check_counts, curve_by_draw_csv, execute_policy, keep_stopped, learn_observed,
+    learning_budget_s, plot, plot_by_draw, q_table_csv, successes_by_draw, summary_text, walk_line,
+    Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals,
+    WalkReport,
 };
 use super::output::{json, print, write_atomic, write_kept, written_and_next, Next};
 use super::progress::PassProgress;
@@ -297,7 +298,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         };
         // The walk run 0's policy took in the final execution, drawn bold in the picture.
         let walk: Vec<EdgeId> = summary.execution.edges.iter().map(|&e| EdgeId(e)).collect();
-        let files: Vec<(&str, String)> = vec![
+        let mut files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),
             (
                 "graph.dot",
@@ -331,6 +332,14 @@ pub fn run(a: RunArgs) -> Result<()> {
             ),
             ("summary.json", json(&summary)?),
         ];
+        // A world with a per-episode draw (the door's lock): the curve split by it.
+        if let Some(svg) = plot_by_draw(
+            &summary.learning,
+            &format!("{title}, split by the per-episode draw"),
+        ) {
+            files.push(("curve-by-draw.svg", svg));
+            files.push(("curve-by-draw.csv", curve_by_draw_csv(&summary.learning)));
+        }
         for (name, text) in files {
             let path = dir.join(name);
             write_atomic(&path, text.as_bytes())?;

@@ -28,7 +28,7 @@
 //! - M. Simonič, A. Ude, B. Nemec (2024). Hierarchical learning of robotic contact policies.
 //!   Robotics and Computer-Integrated Manufacturing 86, 102657.
 
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::math::Wrench;
@@ -100,11 +100,22 @@ pub struct DrawnPlant<P> {
 
 impl DrawnPlant<Sim> {
     /// Simulators of `world` with its one draw ([`chance_of`]) forced both ways, seeded
-    /// with `seed` (their noise, and the draw). A world without exactly one draw is
+    /// from `seed` (their noise, and the draw). A world without exactly one draw is
     /// simulated as it is, as `Sim::new(world, seed)` would, and records no draws.
+    ///
+    /// The "no" simulator is seeded with `seed`, the "yes" one with a seed drawn from
+    /// `seed`: seeded alike, the first episode drawn yes would replay the sensor noise of
+    /// the first episode drawn no, sample for sample.
     pub fn new(world: &WorldDef, seed: u64) -> DrawnPlant<Sim> {
-        let forced = |v| forced_chance(world, v).map(|w| Sim::new(&w, seed));
-        match (chance_of(world), forced(false), forced(true)) {
+        let mut seeds = ChaCha8Rng::seed_from_u64(seed);
+        seeds.set_stream(4);
+        let yes_seed = seeds.next_u64();
+        let forced = |v, seed| forced_chance(world, v).map(|w| Sim::new(&w, seed));
+        match (
+            chance_of(world),
+            forced(false, seed),
+            forced(true, yes_seed),
+        ) {
             (Some(p), Some(no), Some(yes)) => DrawnPlant::with_plants([no, yes], p, seed),
             _ => {
                 let mut plain = DrawnPlant::with_plants(
@@ -210,5 +221,17 @@ mod tests {
         assert_eq!(a.draws(), b.draws());
         let yes = a.draws().iter().filter(|&&d| d).count() as f64 / 2000.0;
         assert!((yes - 0.5).abs() < 0.05, "{yes}");
+    }
+
+    /// The two simulators do not share a noise stream: the first episode on each measures
+    /// other noise, though both start at rest in the same pose.
+    #[test]
+    fn the_locked_and_the_unlocked_door_measure_other_noise() {
+        let (door, _) = resolve_world("door").unwrap();
+        let mut plant = DrawnPlant::new(&door, 5);
+        let [no, yes] = &mut plant.plants;
+        let (a, b) = (no.reset().unwrap(), yes.reset().unwrap());
+        assert_ne!(a.wrench, b.wrench);
+        assert_ne!(a.pose.position_m, b.pose.position_m);
     }
 }

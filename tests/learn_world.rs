@@ -213,6 +213,45 @@ fn run_door_learns_one_policy_for_the_locked_and_the_unlocked_door() {
     assert_eq!(s["discovery"]["kappa"], 1, "{s}");
     assert_eq!(s["successes_by_draw"], serde_json::json!([2, 2]), "{s}");
     assert_eq!(s["learning"]["final_successes"], 2, "{s}");
+    // The learning episodes split by the lock state drawn in each (Fig. 9): both states
+    // occur and every episode is in one of them.
+    let split = s["learning"]["by_draw"]
+        .as_array()
+        .expect("split by lock state");
+    assert_eq!(split.len(), 2, "{s}");
+    assert_eq!(split[0]["draw"], false);
+    assert_eq!(split[1]["draw"], true);
+    let n: u64 = split.iter().map(|d| d["episodes"].as_u64().unwrap()).sum();
+    assert_eq!(n, 2 * 15, "{s}");
+    assert!(
+        split.iter().all(|d| d["episodes"].as_u64() > Some(0)),
+        "{s}"
+    );
+    // No locked episode opens the door in fewer than the 4 edges of lift, rest, press,
+    // pull (a press fails against the lock), and whatever works locked works unlocked. That
+    // an unlocked episode opens it in 2 (press, pull) depends on a run exploring the press
+    // first, which 2 runs of a seed need not do.
+    let best = |d: usize| split[d]["best_edges"].as_u64().expect("a shortest episode");
+    assert!(best(0) >= 4, "{s}");
+    assert!((2..=best(0)).contains(&best(1)), "{s}");
+    // … and so do the curve files: one band per lock state, episode by episode.
+    let csv = std::fs::read_to_string(out.join("curve-by-draw.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("draw,episode,edges_mean,"),
+        "{csv}"
+    );
+    let rows: Vec<&str> = lines.collect();
+    for draw in ["false,", "true,"] {
+        let n = rows.iter().filter(|l| l.starts_with(draw)).count();
+        assert!((1..=15).contains(&n), "{draw} {n}: {csv}");
+    }
+    let svg = std::fs::read_to_string(out.join("curve-by-draw.svg")).unwrap();
+    assert!(svg.contains("drawn off (the door locked)"), "{svg}");
+    assert!(svg.contains("drawn on (the door unlocked)"), "{svg}");
 }
 
 /// `--judge sure` asks less than the optimum of a world with hidden state: it never judges a
@@ -331,6 +370,16 @@ fn learner_parameters_from_the_command_line_are_used_and_checked() {
         assert!(err.starts_with(&format!("contex: {flag} ")), "{err}");
         assert!(!csv.exists(), "{flag} {value} wrote a curve");
     }
+    // The model-based learner holds a reward per transition, which 20/k is not: refused in
+    // one line rather than silently learning with another reward than the one reported.
+    let out = contex(&["learn", g, "--algo", "model"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("contex: --algo model: the reward must be --reward constant"),
+        "{err}"
+    );
 }
 
 /// `--q-table`: every run's table, one row per (state, action); each state has a greedy

@@ -19,9 +19,10 @@ use contex::world::{resolve_world, world_to_ron, Sim};
 use super::budget::{tour_s, Budget, BudgetArgs, LearningStopped, Metered, TOURS_PER_RUN};
 use super::explore::{discovery_config_for, discovery_failed, keep_partial};
 use super::learn::{
-    check_counts, execute_policy, keep_stopped, learn_observed, learning_budget_s, plot,
-    q_table_csv, successes_by_draw, summary_text, walk_line, Algo, JudgeArg, LearnOutcome,
-    LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals, WalkReport,
+    check_counts, curve_by_draw_csv, execute_policy, keep_stopped, learn_observed,
+    learning_budget_s, plot, plot_by_draw, q_table_csv, successes_by_draw, summary_text, walk_line,
+    Algo, JudgeArg, LearnOutcome, LearnPlan, LearnerArgs, Mode, RewardArg, SequenceGoals,
+    WalkReport,
 };
 use super::output::{json, print, write_atomic, write_kept, written_and_next, Next};
 use super::progress::PassProgress;
@@ -48,6 +49,10 @@ pub struct RunArgs {
     /// The goal reward.
     #[arg(long, value_enum, default_value = "inverse-steps")]
     reward: RewardArg,
+    /// The learner: `q-lambda`, `q` (the paper's Eq. 13 alone) or `model` (value iteration
+    /// on the counted outcomes); the baselines are `contex learn`'s.
+    #[arg(long, value_enum, default_value = "q-lambda")]
+    algo: Algo,
     /// Learn a task of the world file (`tasks`: goals to reach in order, e.g. the gearbox's
     /// `shift-up`) instead of reaching the world's goal.
     #[arg(long, value_name = "NAME")]
@@ -137,7 +142,12 @@ fn explore_within(
 
 pub fn run(a: RunArgs) -> Result<()> {
     check_counts(a.runs, a.episodes)?;
-    a.learner.config(Algo::QLambda, a.reward)?;
+    if matches!(a.algo, Algo::ShortestPath | Algo::FlatQ) {
+        anyhow::bail!(
+            "--algo: `contex run` learns with q-lambda, q or model; run the baselines with `contex learn GRAPH --mode world --algo ...`"
+        );
+    }
+    a.learner.config(a.algo, a.reward)?;
     let (world, _origin) = resolve_world(&a.world)?;
     // One budget over discovery and learning: a discovery's and every episode's worth.
     let mut budget = a
@@ -181,7 +191,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         .transpose()?;
     let plan = LearnPlan {
         mode: a.mode,
-        algo: Algo::QLambda,
+        algo: a.algo,
         runs: a.runs,
         episodes: a.episodes,
         seed: a.seed,
@@ -274,15 +284,21 @@ pub fn run(a: RunArgs) -> Result<()> {
         };
         let title = match &a.task {
             Some(t) => format!(
-                "{}, task {t}: Q(λ), {} mode{reward}",
+                "{}, task {t}: {}, {} mode{reward}",
                 world.name,
+                a.algo.label(),
                 a.mode.label()
             ),
-            None => format!("{}: Q(λ), {} mode{reward}", world.name, a.mode.label()),
+            None => format!(
+                "{}: {}, {} mode{reward}",
+                world.name,
+                a.algo.label(),
+                a.mode.label()
+            ),
         };
         // The walk run 0's policy took in the final execution, drawn bold in the picture.
         let walk: Vec<EdgeId> = summary.execution.edges.iter().map(|&e| EdgeId(e)).collect();
-        let files: Vec<(&str, String)> = vec![
+        let mut files: Vec<(&str, String)> = vec![
             ("graph.ron", graph.to_ron()),
             (
                 "graph.dot",
@@ -316,6 +332,14 @@ pub fn run(a: RunArgs) -> Result<()> {
             ),
             ("summary.json", json(&summary)?),
         ];
+        // A world with a per-episode draw (the door's lock): the curve split by it.
+        if let Some(svg) = plot_by_draw(
+            &summary.learning,
+            &format!("{title}, split by the per-episode draw"),
+        ) {
+            files.push(("curve-by-draw.svg", svg));
+            files.push(("curve-by-draw.csv", curve_by_draw_csv(&summary.learning)));
+        }
         for (name, text) in files {
             let path = dir.join(name);
             write_atomic(&path, text.as_bytes())?;

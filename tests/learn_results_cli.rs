@@ -6,29 +6,35 @@
 mod cli;
 use cli::*;
 
+/// `contex results --only WORLD` with `runs` runs of `episodes` episodes at one job and at
+/// two: the same bytes. The document and the one-job run's stderr.
+fn results_at_one_and_two_jobs(world: &str, runs: &str, episodes: &str) -> (String, String) {
+    let run = |jobs: &str| {
+        contex(&[
+            "results",
+            "--only",
+            world,
+            "--runs",
+            runs,
+            "--episodes",
+            episodes,
+            "--jobs",
+            jobs,
+        ])
+    };
+    let one = run("1");
+    assert!(one.status.success(), "{}", stderr(&one));
+    let two = run("2");
+    assert!(two.status.success(), "{}", stderr(&two));
+    assert_eq!(stdout(&one), stdout(&two));
+    (stdout(&one), stderr(&one))
+}
+
 /// Runs are independent and seeded, so running them on two threads must not change a byte
 /// of the document (the bayonet: the quickest experiment with every kind of row).
 #[test]
 fn results_are_the_same_bytes_at_any_number_of_jobs() {
-    let args = |jobs: &'static str| {
-        [
-            "results",
-            "--only",
-            "bayonet",
-            "--runs",
-            "3",
-            "--episodes",
-            "4",
-            "--jobs",
-            jobs,
-        ]
-    };
-    let one = contex(&args("1"));
-    assert!(one.status.success(), "{}", stderr(&one));
-    let two = contex(&args("2"));
-    assert!(two.status.success(), "{}", stderr(&two));
-    assert_eq!(stdout(&one), stdout(&two));
-    let doc = stdout(&one);
+    let (doc, err) = results_at_one_and_two_jobs("bayonet", "3", "4");
     assert!(doc.contains("## bayonet"), "{doc}");
     assert!(
         doc.contains("| bayonet |"),
@@ -50,7 +56,7 @@ fn results_are_the_same_bytes_at_any_number_of_jobs() {
     );
     // The wall time is on stderr, never in the document.
     assert!(!doc.contains("wall time"), "{doc}");
-    assert!(stderr(&one).contains("wall time"), "{}", stderr(&one));
+    assert!(err.contains("wall time"), "{err}");
 }
 
 /// The door's lock is drawn per episode outside the simulator (`experiment::DrawnPlant`,
@@ -58,25 +64,7 @@ fn results_are_the_same_bytes_at_any_number_of_jobs() {
 /// lines too must not depend on the number of threads.
 #[test]
 fn door_results_split_by_lock_state_are_the_same_bytes_at_any_number_of_jobs() {
-    let args = |jobs: &'static str| {
-        [
-            "results",
-            "--only",
-            "door",
-            "--runs",
-            "2",
-            "--episodes",
-            "3",
-            "--jobs",
-            jobs,
-        ]
-    };
-    let one = contex(&args("1"));
-    assert!(one.status.success(), "{}", stderr(&one));
-    let two = contex(&args("2"));
-    assert!(two.status.success(), "{}", stderr(&two));
-    assert_eq!(stdout(&one), stdout(&two));
-    let doc = stdout(&one);
+    let (doc, _) = results_at_one_and_two_jobs("door", "2", "3");
     assert!(
         doc.contains("split by the lock state drawn per episode (Fig. 9): locked in "),
         "{doc}"

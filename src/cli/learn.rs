@@ -1343,20 +1343,26 @@ pub fn plot(outcome: &LearnOutcome, title: &str) -> Option<String> {
             value: v,
         })
         .collect();
-    Some(plot_bands_svg(
-        &series,
-        &refs,
+    let y_label = if outcome.algo == Algo::FlatQ {
+        "grid moves per episode"
+    } else {
+        "edges per episode"
+    };
+    Some(cost_plot(&series, &refs, title, y_label))
+}
+
+/// The SVG of cost bands per episode with reference lines, as every learning plot draws it.
+fn cost_plot(series: &[BandSeries], refs: &[ReferenceLine], title: &str, y_label: &str) -> String {
+    plot_bands_svg(
+        series,
+        refs,
         &PlotConfig {
             title: title.to_string(),
             cost: CostKind::Edges,
-            y_label: Some(if outcome.algo == Algo::FlatQ {
-                "grid moves per episode".into()
-            } else {
-                "edges per episode".into()
-            }),
+            y_label: Some(y_label.into()),
             ..PlotConfig::default()
         },
-    ))
+    )
 }
 
 /// The name of a per-episode draw in legends: the door's lock is the one built-in draw
@@ -1413,16 +1419,7 @@ pub fn plot_by_draw(outcome: &LearnOutcome, title: &str) -> Option<String> {
             })
         })
         .collect();
-    Some(plot_bands_svg(
-        &series,
-        &refs,
-        &PlotConfig {
-            title: title.to_string(),
-            cost: CostKind::Edges,
-            y_label: Some("edges per episode".into()),
-            ..PlotConfig::default()
-        },
-    ))
+    Some(cost_plot(&series, &refs, title, "edges per episode"))
 }
 
 /// The curve of each per-episode draw as CSV: a `draw` column (`false`: the world's

@@ -394,11 +394,8 @@ fn wall_following_takes_less_robot_time_than_stop_and_probe() {
     };
     let wall = run(contex::graph::Strategy::WallFollow);
     let probe = run(contex::graph::Strategy::StopAndProbe);
-    // Measured 432 s vs 233 s (1.85×) at this seed, 1.81× at seed 0, 1.88× and 1.90× on the
-    // generated 5x5 and 10x10 mazes of seed 7 (1.65× here before stop-and-probe steps that
-    // stalled short of a corridor's end got places of their own; 1.44× before starts beside
-    // a node's place were tried, which costs both strategies robot time for every direction
-    // that finds no motion); the paper reports ≈ 10× against its stop-and-probe.
+    // About 1.8-1.9× on the built-in and on generated mazes; the paper reports ≈ 10× against
+    // its stop-and-probe, whose steps probe at rest (`Strategy::ProbeAtRest`).
     assert!(
         probe > 1.5 * wall,
         "stop-and-probe {probe:.0} s vs wall-following {wall:.0} s"
@@ -408,11 +405,9 @@ fn wall_following_takes_less_robot_time_than_stop_and_probe() {
 /// Stop-and-probe on generated perfect mazes reaches the goal (a target node) and covers the
 /// maze: a place within the node tolerance of every ground-truth node, and every corridor gone
 /// along (each point of every ground-truth edge within a path tolerance of a recorded pass).
-/// It used to stop early: a step that ended a few mm short of a corner slid along its
-/// corridor when sent into the turn and counted as examined, and one that ended less than a
-/// node tolerance short of a corridor's end found its stall merged with its own place and the
-/// direction impossible (measured: 17 of 24 places on the 6x6 maze of seed 7, no target on the
-/// 4x4 of seed 7).
+/// A step that ends a few mm short of a corner must not count the turn as examined when it
+/// slides along its own corridor, and a step that stalls short of a corridor's end gets a
+/// place of its own rather than being merged with the place it set off from.
 #[test]
 fn stop_and_probe_reaches_the_goal_and_covers_generated_perfect_mazes() {
     for (size, seed) in [(4, 1), (4, 7), (6, 1), (6, 7)] {

@@ -306,6 +306,7 @@ impl Run<'_> {
                                 let pose = match earlier {
                                     // Along the earlier path's own corridor the pass runs
                                     // on past where that path ended: no junction.
+                                    Some(e) if crossing(&e, &branch).is_none() => None,
                                     Some(e) => Some(cross_at(&here, e, branch, junction_reach)),
                                     None => Some(here),
                                 };

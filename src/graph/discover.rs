@@ -180,7 +180,9 @@ pub fn csf_config_for_world(world: &crate::world::schema::WorldDef) -> CsfConfig
         FollowedDef::Rotation => crate::control::FollowSpace::Rotation,
         FollowedDef::Mixed => crate::control::FollowSpace::Mixed,
     };
-    cfg.setpoint.lever_m_per_rad = hints.lever_m_per_rad;
+    if let Some(lever) = hints.lever_m_per_rad {
+        cfg.setpoint.lever_m_per_rad = lever;
+    }
     cfg.frame.plane = hints.plane.map(|(a, b)| [a, b]);
     // A translation and a rotation followed together meet one impedance on the lever.
     cfg.impedance.lever_scaled_rotation = hints.space == FollowedDef::Mixed;

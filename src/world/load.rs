@@ -987,19 +987,18 @@ fn validate(w: &WorldDef) -> Check {
         ));
     }
     let c = &e.controller;
-    positive(
-        "explore.controller.lever_m_per_rad",
-        c.lever_m_per_rad,
-        "metres per radian",
-    )?;
-    if c.lever_m_per_rad > 10.0 {
-        return Err(problem(
+    if let Some(lever) = c.lever_m_per_rad {
+        positive(
             "explore.controller.lever_m_per_rad",
-            format!(
-                "is {} m (expected a robot's lever, at most 10 m)",
-                c.lever_m_per_rad
-            ),
-        ));
+            lever,
+            "metres per radian",
+        )?;
+        if lever > 10.0 {
+            return Err(problem(
+                "explore.controller.lever_m_per_rad",
+                format!("is {lever} m (expected a robot's lever, at most 10 m)"),
+            ));
+        }
     }
     for (field, v) in [
         (

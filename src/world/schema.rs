@@ -586,8 +586,8 @@ pub struct ControllerDef {
     /// rotation and translation with one impedance on the lever.
     pub space: FollowedDef,
     /// Metres of motion per radian of rotation in the controller's distances and set-point
-    /// (default 0.05).
-    pub lever_m_per_rad: f64,
+    /// (default: the controller's own, `SetpointConfig::lever_m_per_rad`).
+    pub lever_m_per_rad: Option<f64>,
     /// Probe within the plane of these two directions (default none): for `Mixed`, the one
     /// translation and the one rotation that move, e.g. `("+z", "+rz")`.
     pub plane: Option<(Direction, Direction)>,
@@ -616,7 +616,7 @@ impl Default for ControllerDef {
     fn default() -> Self {
         Self {
             space: FollowedDef::Translation,
-            lever_m_per_rad: 0.05,
+            lever_m_per_rad: None,
             plane: None,
             springs_along_the_way: false,
             blocked_while_advancing_rad: 0.0,
